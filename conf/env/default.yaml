@@ -1,0 +1,36 @@
+# World and game constants (SI units). Paper values unless noted; see docs/paper_notes.md.
+defaults:
+  - env_schema
+  - _self_
+
+dt: 0.1            # control step, s
+max_steps: 200     # time limit per episode in training (truncation), steps
+check_actions: true
+arena:
+  size: 20.0       # side of the walled square arena centred at the origin, m
+  obstacles: []    # list of {x, y, half_x, half_y, angle}
+limits:
+  navigator_half_size: 0.1   # 0.2 m square robot
+  navigator_v_min: 0.0
+  navigator_v_max: 1.0       # m/s, the authors' action box
+  navigator_omega_max: 1.0   # rad/s
+  adversary_omega_max: 1.0   # rad/s; adversary v_max comes from tau
+lidar:
+  n_beams: 360
+  max_range: 3.5
+  n_frames: 3
+  compile: false
+aggressiveness:    # [value at tau=0, value at tau=1], linear in between
+  max_speed: [0.0, 1.5]
+  side: [0.1, 0.4]
+  rho2: [0.2, 1000.0]
+rewards:
+  progress_weight: 2.5
+  goal_reward: 15.0
+  goal_radius: 0.5
+  collision_reward: -15.0
+  angular_threshold: 1.05
+  angular_weight: -0.1
+  adversary_closing_weight: 2.5
+  adversary_hit_reward: 15.0
+  blocking_progress_weight: 2.5

@@ -1,0 +1,106 @@
+"""Config loading: Hydra YAML -> typed dataclass -> ``validate()``, with or without ``@hydra.main``."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from hydra import compose, initialize_config_dir
+from hydra.core.config_store import ConfigStore
+from hydra.core.global_hydra import GlobalHydra
+from omegaconf import DictConfig, OmegaConf
+
+from navrl.config.schema import (
+    LAYOUTS,
+    PARADIGMS,
+    ConfigError,
+    EnvConfig,
+    GameConfig,
+    ScenarioConfig,
+    leaf_paths,
+    validate,
+)
+
+__all__ = [
+    "CONF_DIR",
+    "LAYOUTS",
+    "PARADIGMS",
+    "ConfigError",
+    "EnvConfig",
+    "GameConfig",
+    "ScenarioConfig",
+    "apply_overrides",
+    "load",
+    "register_configs",
+    "to_game_config",
+    "validate",
+]
+
+CONF_DIR = Path(os.environ.get("NAVRL_CONF_DIR", Path(__file__).resolve().parents[2] / "conf"))
+
+
+def register_configs() -> None:
+    """Registers each group's schema in Hydra's ConfigStore as ``<group>_schema``."""
+    cs = ConfigStore.instance()
+    cs.store(group="env", name="env_schema", node=EnvConfig)
+    cs.store(group="scenario", name="scenario_schema", node=ScenarioConfig)
+    cs.store(name="game_schema", node=GameConfig)
+
+
+register_configs()
+
+
+def _resolve_config_path(path: str | os.PathLike) -> Path:
+    p = Path(path)
+    for candidate in (p, CONF_DIR.parent / p, CONF_DIR / p.name):
+        if candidate.is_file():
+            return candidate.resolve()
+    raise FileNotFoundError(f"config file {str(path)!r} not found (looked under {CONF_DIR})")
+
+
+def load(path: str | os.PathLike, overrides: list[str] | None = None) -> DictConfig:
+    """Composes a Hydra config file with command-line style overrides, outside ``@hydra.main``."""
+    file = _resolve_config_path(path)
+    if GlobalHydra.instance().is_initialized():
+        GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(file.parent), version_base=None):
+        return compose(config_name=file.stem, overrides=list(overrides or []))
+
+
+def to_game_config(cfg: DictConfig | dict) -> GameConfig:
+    """Turns a composed config (its env/scenario/num_envs/device/seed keys) into a GameConfig."""
+    schema = OmegaConf.structured(GameConfig)
+    wanted = {k: cfg[k] for k in ("env", "scenario", "num_envs", "device", "seed") if k in cfg}
+    try:
+        merged = OmegaConf.merge(schema, wanted)
+    except Exception as err:  # omegaconf raises several types; all mean "bad key or type"
+        raise ConfigError(f"invalid config: {err}") from err
+    return validate(OmegaConf.to_object(merged))
+
+
+def _resolve_key(key: str, paths: list[str]) -> str:
+    if key in paths:
+        return key
+    matches = [p for p in paths if p.split(".")[-1] == key or p.endswith("." + key)]
+    if len(matches) == 1:
+        return matches[0]
+    if not matches:
+        raise ConfigError(f"unknown config key {key!r}; known keys: {', '.join(paths)}")
+    raise ConfigError(f"ambiguous config key {key!r}: use one of {matches}")
+
+
+def apply_overrides(cfg: GameConfig, overrides: dict[str, Any]) -> GameConfig:
+    """Returns a validated copy of ``cfg`` with ``{key: value}`` applied.
+
+    A key is a dotted path (``env.lidar.n_beams``) or an unambiguous leaf name (``n_beams``).
+    """
+    node = OmegaConf.structured(cfg)
+    paths = leaf_paths(cfg)
+    for key, value in overrides.items():
+        path = _resolve_key(key, paths)
+        try:
+            OmegaConf.update(node, path, value, merge=False)
+        except Exception as err:
+            raise ConfigError(f"invalid config value {path}={value!r}: {err}") from err
+    return validate(OmegaConf.to_object(node))

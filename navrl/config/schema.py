@@ -1,0 +1,269 @@
+"""Typed config schemas: one dataclass per Hydra group, validated before anything is allocated.
+
+Values live in ``conf/<group>/<name>.yaml``; these dataclasses fix the keys, the types and the
+defaults (the paper's and the authors' constants), and :func:`validate` names any bad key with its
+allowed range. Nothing here imports the rest of navrl.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, is_dataclass
+from typing import Any
+
+PARADIGMS = ("chasing", "blocking", "crossing")
+LAYOUTS = ("adversarial", "swap6", "circle", "random")
+
+
+class ConfigError(ValueError):
+    """An invalid config value: the message names the key, the value and what is allowed."""
+
+
+@dataclass
+class BoxObstacle:
+    """A static rectangular obstacle: centre (m), half extents (m), rotation (rad)."""
+
+    x: float = 0.0
+    y: float = 0.0
+    half_x: float = 0.5
+    half_y: float = 0.5
+    angle: float = 0.0
+
+
+@dataclass
+class ArenaConfig:
+    """A walled square centred at the origin, optionally with static boxes."""
+
+    size: float = 20.0
+    obstacles: list[BoxObstacle] = field(default_factory=list)
+
+
+@dataclass
+class LimitsConfig:
+    """Command limits and footprints (m, m/s, rad/s); adversary v_max comes from tau."""
+
+    navigator_half_size: float = 0.1
+    navigator_v_min: float = 0.0
+    navigator_v_max: float = 1.0
+    navigator_omega_max: float = 1.0
+    adversary_omega_max: float = 1.0
+
+
+@dataclass
+class LidarConfig:
+    """2D LIDAR: beams evenly spaced counter-clockwise from straight ahead, frames stacked."""
+
+    n_beams: int = 360
+    max_range: float = 3.5
+    n_frames: int = 3
+    # Measured in benchmarks/sim_throughput.py: compiled LIDAR is faster at large batches.
+    compile: bool = False
+
+
+@dataclass
+class AggressivenessConfig:
+    """Endpoints [at tau=0, at tau=1] of the linear maps tau -> (v_max, side, rho^2)."""
+
+    max_speed: list[float] = field(default_factory=lambda: [0.0, 1.5])
+    side: list[float] = field(default_factory=lambda: [0.1, 0.4])
+    rho2: list[float] = field(default_factory=lambda: [0.2, 1000.0])
+
+
+@dataclass
+class RewardConfig:
+    """Reward weights of the paper (Sec. III-B/C)."""
+
+    progress_weight: float = 2.5
+    goal_reward: float = 15.0
+    goal_radius: float = 0.5
+    collision_reward: float = -15.0
+    angular_threshold: float = 1.05
+    angular_weight: float = -0.1
+    adversary_closing_weight: float = 2.5
+    adversary_hit_reward: float = 15.0
+    blocking_progress_weight: float = 2.5
+
+
+@dataclass
+class EnvConfig:
+    """The world and game constants shared by every scenario."""
+
+    dt: float = 0.1
+    max_steps: int = 200
+    arena: ArenaConfig = field(default_factory=ArenaConfig)
+    limits: LimitsConfig = field(default_factory=LimitsConfig)
+    lidar: LidarConfig = field(default_factory=LidarConfig)
+    aggressiveness: AggressivenessConfig = field(default_factory=AggressivenessConfig)
+    rewards: RewardConfig = field(default_factory=RewardConfig)
+    # Raise on NaN actions (one host sync per step; switch off for maximum GPU throughput).
+    check_actions: bool = True
+
+
+@dataclass
+class ScenarioConfig:
+    """Where agents start and who they are.
+
+    ``layout=adversarial``: 1 protagonist + ``n_adversaries``; rows cycle through ``paradigms``.
+    ``swap6``/``circle``/``random``: ``n_navigators`` LIDAR robots and no adversaries.
+    """
+
+    name: str = "mixed"
+    layout: str = "adversarial"
+    paradigms: list[str] = field(default_factory=lambda: list(PARADIGMS))
+    n_navigators: int = 1
+    n_adversaries: int = 3
+    tau: float = 0.0
+    # Training goals lie this far from the protagonist's start (m), as in the authors' code.
+    goal_distance: list[float] = field(default_factory=lambda: [4.0, 5.5])
+    # Chasing: adversaries evenly spread on a ring this far around the protagonist (m).
+    chase_radius: list[float] = field(default_factory=lambda: [1.0, 2.0])
+    # Blocking: adversaries this far from the goal (m), within block_spread (rad) of the
+    # goal->start direction, i.e. between the protagonist and its goal region.
+    block_radius: list[float] = field(default_factory=lambda: [1.0, 2.0])
+    block_spread: float = 1.5708
+    # Crossing: adversaries on a line across the path at this fraction of the start->goal
+    # distance, spread +-cross_spread (m) sideways, so the goal lies behind them.
+    cross_fraction: float = 0.75
+    cross_spread: float = 3.0
+    circle_radius: float = 4.0
+    # Minimum clearance between footprints at the start and between goals (m).
+    min_spacing: float = 0.3
+    # Keep starts and goals this far inside the walls (m).
+    wall_margin: float = 1.0
+
+
+@dataclass
+class GameConfig:
+    """Everything ``navrl.make_env`` needs: env constants, scenario, batch, device, seed."""
+
+    env: EnvConfig = field(default_factory=EnvConfig)
+    scenario: ScenarioConfig = field(default_factory=ScenarioConfig)
+    num_envs: int = 64
+    device: str = "cpu"
+    seed: int = 0
+
+
+def _fail(key: str, value: Any, allowed: str) -> None:
+    raise ConfigError(f"invalid config value {key}={value!r}: allowed {allowed}")
+
+
+def _check_range(key: str, value: float, low: float, high: float = math.inf, *, low_open=False):
+    ok_low = value > low if low_open else value >= low
+    if not (ok_low and value <= high and math.isfinite(value)):
+        bracket = "(" if low_open else "["
+        _fail(key, value, f"{bracket}{low}, {high}]")
+
+
+def _check_pair(key: str, pair: list[float], low: float, high: float = math.inf) -> None:
+    if len(pair) != 2:
+        _fail(key, pair, "a list [low, high] of two numbers")
+    for i, v in enumerate(pair):
+        _check_range(f"{key}[{i}]", v, low, high)
+    if pair[0] > pair[1]:
+        _fail(key, pair, "low <= high")
+
+
+def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
+    """Checks every EnvConfig value; raises ConfigError naming the key and allowed range."""
+    _check_range(f"{prefix}.dt", cfg.dt, 0.0, 10.0, low_open=True)
+    if cfg.max_steps < 1:
+        _fail(f"{prefix}.max_steps", cfg.max_steps, "an integer >= 1")
+    _check_range(f"{prefix}.arena.size", cfg.arena.size, 0.0, low_open=True)
+    for i, box in enumerate(cfg.arena.obstacles):
+        key = f"{prefix}.arena.obstacles[{i}]"
+        _check_range(f"{key}.half_x", box.half_x, 0.0, low_open=True)
+        _check_range(f"{key}.half_y", box.half_y, 0.0, low_open=True)
+        half = cfg.arena.size / 2
+        for name in ("x", "y"):
+            _check_range(f"{key}.{name}", getattr(box, name), -half, half)
+    lim = cfg.limits
+    _check_range(f"{prefix}.limits.navigator_half_size", lim.navigator_half_size, 0.0, low_open=True)
+    _check_range(f"{prefix}.limits.navigator_v_min", lim.navigator_v_min, 0.0)
+    _check_range(f"{prefix}.limits.navigator_v_max", lim.navigator_v_max, lim.navigator_v_min)
+    _check_range(f"{prefix}.limits.navigator_omega_max", lim.navigator_omega_max, 0.0)
+    _check_range(f"{prefix}.limits.adversary_omega_max", lim.adversary_omega_max, 0.0)
+    if cfg.lidar.n_beams < 1:
+        _fail(f"{prefix}.lidar.n_beams", cfg.lidar.n_beams, "an integer >= 1")
+    if cfg.lidar.n_frames < 1:
+        _fail(f"{prefix}.lidar.n_frames", cfg.lidar.n_frames, "an integer >= 1")
+    _check_range(f"{prefix}.lidar.max_range", cfg.lidar.max_range, 0.0, low_open=True)
+    agg = cfg.aggressiveness
+    _check_pair(f"{prefix}.aggressiveness.max_speed", agg.max_speed, 0.0)
+    _check_pair(f"{prefix}.aggressiveness.side", agg.side, 0.0)
+    if agg.side[0] <= 0:
+        _fail(f"{prefix}.aggressiveness.side[0]", agg.side[0], "(0, inf]")
+    _check_pair(f"{prefix}.aggressiveness.rho2", agg.rho2, 0.0)
+    if agg.rho2[0] <= 0:
+        _fail(f"{prefix}.aggressiveness.rho2[0]", agg.rho2[0], "(0, inf]")
+    _check_range(f"{prefix}.rewards.goal_radius", cfg.rewards.goal_radius, 0.0, low_open=True)
+    _check_range(f"{prefix}.rewards.angular_threshold", cfg.rewards.angular_threshold, 0.0)
+
+
+def validate_scenario(cfg: ScenarioConfig, env: EnvConfig, prefix: str = "scenario") -> None:
+    """Checks a ScenarioConfig against the env it will run in."""
+    if cfg.layout not in LAYOUTS:
+        _fail(f"{prefix}.layout", cfg.layout, f"one of {list(LAYOUTS)}")
+    _check_range(f"{prefix}.tau", cfg.tau, 0.0, 1.0)
+    half = env.arena.size / 2
+    _check_range(f"{prefix}.wall_margin", cfg.wall_margin, 0.0, half, low_open=True)
+    _check_range(f"{prefix}.min_spacing", cfg.min_spacing, 0.0)
+    if cfg.layout == "adversarial":
+        if not cfg.paradigms:
+            _fail(f"{prefix}.paradigms", cfg.paradigms, f"a non-empty subset of {list(PARADIGMS)}")
+        for i, p in enumerate(cfg.paradigms):
+            if p not in PARADIGMS:
+                _fail(f"{prefix}.paradigms[{i}]", p, f"one of {list(PARADIGMS)}")
+        if cfg.n_navigators != 1:
+            _fail(f"{prefix}.n_navigators", cfg.n_navigators, "1 in the adversarial layout")
+        if cfg.n_adversaries < 1:
+            _fail(f"{prefix}.n_adversaries", cfg.n_adversaries, "an integer >= 1 (adversarial)")
+        room = env.arena.size - 2 * cfg.wall_margin
+        _check_pair(f"{prefix}.goal_distance", cfg.goal_distance, 0.0, room)
+        if cfg.goal_distance[0] <= 0:
+            _fail(f"{prefix}.goal_distance[0]", cfg.goal_distance[0], f"(0, {room}]")
+        _check_pair(f"{prefix}.chase_radius", cfg.chase_radius, 0.0, room)
+        _check_pair(f"{prefix}.block_radius", cfg.block_radius, 0.0, room)
+        _check_range(f"{prefix}.block_spread", cfg.block_spread, 0.0, math.pi)
+        _check_range(f"{prefix}.cross_fraction", cfg.cross_fraction, 0.0, 1.0)
+        _check_range(f"{prefix}.cross_spread", cfg.cross_spread, 0.0, room)
+    else:
+        if cfg.n_adversaries != 0:
+            _fail(f"{prefix}.n_adversaries", cfg.n_adversaries, f"0 in the {cfg.layout} layout")
+        if cfg.layout == "swap6" and cfg.n_navigators != 6:
+            _fail(f"{prefix}.n_navigators", cfg.n_navigators, "6 in the swap6 layout")
+        if cfg.n_navigators < 1:
+            _fail(f"{prefix}.n_navigators", cfg.n_navigators, "an integer >= 1")
+        if cfg.layout == "circle":
+            _check_range(
+                f"{prefix}.circle_radius",
+                cfg.circle_radius,
+                0.0,
+                half - cfg.wall_margin,
+                low_open=True,
+            )
+        if cfg.layout == "swap6" and half - cfg.wall_margin < 8.0:
+            _fail("env.arena.size", env.arena.size, ">= 16 + 2*scenario.wall_margin for swap6")
+
+
+def validate(cfg: GameConfig) -> GameConfig:
+    """Validates a whole GameConfig (raises ConfigError); returns it for chaining."""
+    validate_env(cfg.env)
+    validate_scenario(cfg.scenario, cfg.env)
+    if cfg.num_envs < 1:
+        _fail("num_envs", cfg.num_envs, "an integer >= 1")
+    if not (cfg.device == "cpu" or cfg.device.startswith(("cuda", "mps"))):
+        _fail("device", cfg.device, "'cpu', 'cuda', 'cuda:N' or 'mps'")
+    return cfg
+
+
+def leaf_paths(node: Any, prefix: str = "") -> list[str]:
+    """Dotted paths of every leaf field of a dataclass instance or type."""
+    out: list[str] = []
+    for f in fields(node):
+        path = f"{prefix}{f.name}"
+        value = getattr(node, f.name) if not isinstance(node, type) else None
+        if value is not None and is_dataclass(value):
+            out.extend(leaf_paths(value, path + "."))
+        else:
+            out.append(path)
+    return out

@@ -1,0 +1,429 @@
+"""The Markov game as a batched torchrl multi-agent ``EnvBase``."""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torch import Tensor
+from torchrl.envs import EnvBase
+
+from navrl.config.schema import PARADIGMS, GameConfig, validate
+from navrl.game.aggressiveness import aggressiveness
+from navrl.game.observations import adversary_observation, goal_polar
+from navrl.game.rewards import adversary_reward_terms, navigator_reward_terms
+from navrl.game.specs import make_specs
+from navrl.sim import Arena, Obstacles, World, clip_commands, unicycle_step
+from navrl.sim.layouts import (
+    BLOCKING,
+    AdversarialLayout,
+    circle,
+    sample_adversarial,
+    sample_random,
+    swap6,
+)
+
+NAV, ADV = "navigator", "adversary"
+
+
+class NavigationGame(EnvBase):
+    """Navigators (LIDAR robots) among adversaries (privileged, noisy view) in a walled arena.
+
+    Agents are ordered navigators first (K of them), then adversaries (M; 0 in the multi-robot
+    layouts). Each env row has its own paradigm (chasing / blocking / crossing) and tau; setting
+    :attr:`tau` takes effect at each row's next reset.
+
+    Specs (B = num_envs, F = LIDAR frames, R = beams, N = K + M):
+        ("navigator", "observation", "lidar")       [B, K, F, R]  m, oldest frame first
+        ("navigator", "observation", "velocity")    [B, K, 2]     (v m/s, omega rad/s)
+        ("navigator", "observation", "goal_polar")  [B, K, 2]     (m, rad in (-pi, pi])
+        ("navigator", "action")                     [B, K, 2]     box [v_min, v_max] x [-w, w]
+        ("navigator", "reward" | "done" | "terminated" | "truncated")  [B, K, 1]
+        ("navigator", "info", term)                 [B, K, 1]     progress, goal, collision,
+                                                                  angular; arrived, collided (bool)
+        ("adversary", "observation", "agents")      [B, M, N-1, 2] others' noisy positions in the
+                                                                  adversary's frame, protagonist first
+        ("adversary", "observation", "goal")        [B, M, 2]     protagonist's goal, noisy, own frame
+        ("adversary", "observation", "velocity")    [B, M, 2]
+        ("adversary", "action")                     [B, M, 2]     clipped to v <= v_max(tau) per row
+        ("adversary", "info", term)                 [B, M, 1]     closing, hit, protagonist_progress
+        ("state", "pose" | "velocity" | "half_size" | "goal" | "tau" | "paradigm" | "active" |
+         "step_count")                              privileged: centralised baselines only
+        "done" | "terminated" | "truncated"         [B, 1]
+
+    Group done flags equal the row's (torchrl resets rows, not agents); in multi-robot rows a robot
+    that arrived or crashed stops, becomes a static obstacle and has ``("state", "active")`` False.
+
+    Example:
+        >>> import navrl
+        >>> env = navrl.make_env("chasing", num_envs=8, seed=0)
+        >>> rollout = env.rollout(20)
+        >>> rollout["next", "navigator", "observation", "lidar"].shape
+        torch.Size([8, 20, 1, 3, 360])
+    """
+
+    batch_locked = True
+
+    def __init__(self, cfg: GameConfig, device: str | torch.device | None = None) -> None:
+        validate(cfg)
+        device = torch.device(device if device is not None else cfg.device)
+        super().__init__(device=device, batch_size=torch.Size([cfg.num_envs]))
+        self.cfg = cfg
+        sc, ec = cfg.scenario, cfg.env
+        self.n_navigators = 1 if sc.layout == "adversarial" else sc.n_navigators
+        self.n_adversaries = sc.n_adversaries if sc.layout == "adversarial" else 0
+        self.n_agents = self.n_navigators + self.n_adversaries
+        self.adversarial = self.n_adversaries > 0
+        self._layout = AdversarialLayout(
+            goal_distance=tuple(sc.goal_distance),
+            chase_radius=tuple(sc.chase_radius),
+            block_radius=tuple(sc.block_radius),
+            block_spread=sc.block_spread,
+            cross_fraction=sc.cross_fraction,
+            cross_spread=sc.cross_spread,
+            wall_margin=sc.wall_margin,
+            min_spacing=sc.min_spacing,
+        )
+        b, k, n = cfg.num_envs, self.n_navigators, self.n_agents
+        f, r = ec.lidar.n_frames, ec.lidar.n_beams
+        codes = torch.tensor([PARADIGMS.index(p) for p in sc.paradigms], device=device)
+        buffers = {
+            "paradigm": codes[torch.arange(b, device=device) % len(codes)],
+            "tau": torch.full((b,), float(sc.tau), device=device),
+            "_tau_active": torch.full((b,), float(sc.tau), device=device),
+            "_pose": torch.zeros(b, n, 3, device=device),
+            "_velocity": torch.zeros(b, n, 2, device=device),
+            "_half": torch.zeros(b, n, device=device),
+            "_goal": torch.zeros(b, k, 2, device=device),
+            "_active": torch.ones(b, n, dtype=torch.bool, device=device),
+            "_steps": torch.zeros(b, dtype=torch.int64, device=device),
+            "_scans": torch.zeros(b, k, f, r, device=device),
+            "_goal_dist": torch.zeros(b, k, device=device),
+            "_adv_dist": torch.zeros(b, self.n_adversaries, device=device),
+            "_adv_obs_agents": torch.zeros(b, self.n_adversaries, n - 1, 2, device=device),
+            "_adv_obs_goal": torch.zeros(b, self.n_adversaries, 2, device=device),
+        }
+        for name, value in buffers.items():
+            self.register_buffer(name, value, persistent=False)
+        self._build_world(device)
+        self.rng = torch.Generator(device=device)
+        self._seed = cfg.seed
+        self.rng.manual_seed(cfg.seed)
+        for key, spec in make_specs(cfg, k, self.n_adversaries).items():
+            setattr(self, key, spec)
+
+    # -- construction helpers -------------------------------------------------------------
+    def _build_world(self, device: torch.device) -> None:
+        ec = self.cfg.env
+        boxes = ec.arena.obstacles
+        if boxes:
+            obstacles = Obstacles(
+                torch.tensor([[o.x, o.y] for o in boxes], device=device),
+                torch.tensor([o.angle for o in boxes], device=device),
+                torch.tensor([[o.half_x, o.half_y] for o in boxes], device=device),
+            )
+        else:
+            obstacles = Obstacles.empty(device=device)
+        self.world = World(
+            Arena(ec.arena.size / 2, obstacles),
+            ec.lidar.n_beams,
+            ec.lidar.max_range,
+            compile_lidar=ec.lidar.compile,
+            device=device,
+        )
+        lim = ec.limits
+        k, m = self.n_navigators, self.n_adversaries
+        self._nav_low = torch.tensor([lim.navigator_v_min, -lim.navigator_omega_max], device=device)
+        self._nav_high = torch.tensor([lim.navigator_v_max, lim.navigator_omega_max], device=device)
+        n = self.n_agents
+        idx = torch.arange(n, device=device).expand(m, n)
+        keep = idx != (k + torch.arange(m, device=device))[:, None]
+        self._adv_others = idx[keep].reshape(m, n - 1)
+
+    def to(self, device) -> NavigationGame:
+        """Moves the env, its state and its static geometry; the RNG is re-seeded on the device."""
+        device = torch.device(device)
+        if device == self.device:
+            return self
+        super().to(device)
+        self._build_world(device)
+        self.rng = torch.Generator(device=device)
+        self.rng.manual_seed(self._seed)
+        return self
+
+    def _set_seed(self, seed: int | None) -> None:
+        if seed is None:
+            seed = int(torch.empty((), dtype=torch.int64).random_().item())
+        self._seed = int(seed)
+        self.rng = torch.Generator(device=self.device)
+        self.rng.manual_seed(self._seed)
+
+    def set_tau(self, tau: float | Tensor) -> None:
+        """Sets tau (scalar or ``[B]``, in [0, 1]); each row takes it at its next reset."""
+        tau = torch.as_tensor(tau, dtype=self.tau.dtype, device=self.device).expand_as(self.tau)
+        if torch.any((tau < 0) | (tau > 1)) or not torch.isfinite(tau).all():
+            raise ValueError(f"tau must lie in [0, 1], got {tau.unique().tolist()[:8]}")
+        self.tau.copy_(tau)
+
+    # -- reset ---------------------------------------------------------------------------
+    def _reset_mask(self, td: TensorDictBase | None) -> Tensor:
+        b = self.batch_size[0]
+        if td is None:
+            return torch.ones(b, dtype=torch.bool, device=self.device)
+        mask = None
+        for key in ("_reset", (NAV, "_reset"), (ADV, "_reset")):
+            value = td.get(key, None)
+            if value is not None:
+                row = value.reshape(b, -1).any(-1)
+                mask = row if mask is None else mask | row
+        if mask is None:
+            return torch.ones(b, dtype=torch.bool, device=self.device)
+        return mask
+
+    def _sizes(self, tau: Tensor) -> Tensor:
+        k, m = self.n_navigators, self.n_adversaries
+        nav = torch.full((tau.shape[0], k), self.cfg.env.limits.navigator_half_size, device=self.device)
+        if not m:
+            return nav
+        adv = (aggressiveness(tau, self.cfg.env.aggressiveness).side / 2)[:, None].expand(-1, m)
+        return torch.cat((nav, adv), dim=1)
+
+    def _sample_layout(self, half: Tensor, mask: Tensor) -> tuple[Tensor, Tensor]:
+        sc = self.cfg.scenario
+        arena = self.world.arena
+        if sc.layout == "adversarial":
+            return sample_adversarial(self.rng, self.paradigm, half, arena, self._layout, mask)
+        if sc.layout == "swap6":
+            return swap6(half)
+        if sc.layout == "circle":
+            return circle(half, sc.circle_radius)
+        return sample_random(
+            self.rng, half, arena, tuple(sc.goal_distance), sc.wall_margin, sc.min_spacing, mask
+        )
+
+    def _explicit_placement(
+        self, td: TensorDictBase, mask: Tensor, half: Tensor
+    ) -> tuple[Tensor, Tensor, Tensor] | None:
+        pose = td.get(("state", "pose"), None)
+        if pose is None:
+            return None
+        b, n, k = self.batch_size[0], self.n_agents, self.n_navigators
+        goal = td.get(("state", "goal"), None)
+        if goal is None:
+            raise ValueError("an explicit ('state', 'pose') needs ('state', 'goal') [B, K, 2] too")
+        half = td.get(("state", "half_size"), half)
+        pose, goal, half = (t.to(self.device, torch.float32) for t in (pose, goal, half))
+        for name, t, shape in (
+            ("pose", pose, (b, n, 3)),
+            ("goal", goal, (b, k, 2)),
+            ("half_size", half, (b, n)),
+        ):
+            if tuple(t.shape) != shape:
+                raise ValueError(f"('state', '{name}') must have shape {list(shape)}, got {list(t.shape)}")
+            if not torch.isfinite(t).all():
+                raise ValueError(f"('state', '{name}') holds NaN or inf")
+        if torch.any(half[mask] <= 0):
+            raise ValueError("('state', 'half_size') must be > 0 m")
+        contacts = self.world.contacts(pose, half)
+        clash = (contacts.agents.flatten(1).any(-1) | contacts.static.any(-1)) & mask
+        if clash.any():
+            rows = clash.nonzero().flatten().tolist()[:8]
+            raise ValueError(
+                f"explicit placement overlaps (agents with each other, a wall or an obstacle) in "
+                f"rows {rows}: every footprint must be clear"
+            )
+        limit = self.world.arena.half
+        outside = (goal.abs() >= limit).flatten(1).any(-1) & mask
+        if outside.any():
+            raise ValueError(
+                f"explicit goal outside the arena in rows {outside.nonzero().flatten().tolist()[:8]}:"
+                f" allowed |x|, |y| < {limit} m"
+            )
+        return pose, goal, half
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        mask = self._reset_mask(tensordict)
+        self._tau_active.copy_(torch.where(mask, self.tau, self._tau_active))
+        half = self._sizes(self._tau_active)
+        placed = self._explicit_placement(tensordict, mask, half) if tensordict is not None else None
+        if placed is None:
+            pose, goal = self._sample_layout(half, mask)
+        else:
+            pose, goal, half = placed
+        rows3 = mask[:, None, None]
+        self._pose.copy_(torch.where(rows3, pose, self._pose))
+        self._goal.copy_(torch.where(rows3, goal, self._goal))
+        self._half.copy_(torch.where(mask[:, None], half, self._half))
+        self._velocity.masked_fill_(rows3, 0.0)
+        self._active.masked_fill_(mask[:, None], True)
+        self._steps.masked_fill_(mask, 0)
+        self._update_distances(mask)
+        scan = self.world.scan(self._pose, self._half, self.n_navigators)
+        fresh = scan.unsqueeze(-2).expand_as(self._scans)
+        self._scans.copy_(torch.where(mask[:, None, None, None], fresh, self._scans))
+        self._observe_adversaries(mask)
+        zeros = torch.zeros(self.batch_size[0], dtype=torch.bool, device=self.device)
+        return self._output(zeros, zeros, None, None)
+
+    def _update_distances(self, mask: Tensor) -> None:
+        k = self.n_navigators
+        d = torch.linalg.vector_norm(self._pose[:, :k, :2] - self._goal, dim=-1)
+        self._goal_dist.copy_(torch.where(mask[:, None], d, self._goal_dist))
+        if self.adversarial:
+            a = torch.linalg.vector_norm(self._pose[:, k:, :2] - self._pose[:, :1, :2], dim=-1)
+            self._adv_dist.copy_(torch.where(mask[:, None], a, self._adv_dist))
+
+    def _observe_adversaries(self, mask: Tensor | None) -> None:
+        if not self.adversarial:
+            return
+        std = aggressiveness(self._tau_active, self.cfg.env.aggressiveness).noise_std
+        agents, goal = adversary_observation(
+            self._pose, self._goal[:, 0], self.n_navigators, self._adv_others, std, self.rng
+        )
+        if mask is None:
+            self._adv_obs_agents.copy_(agents)
+            self._adv_obs_goal.copy_(goal)
+        else:
+            self._adv_obs_agents.copy_(torch.where(mask[:, None, None, None], agents, self._adv_obs_agents))
+            self._adv_obs_goal.copy_(torch.where(mask[:, None, None], goal, self._adv_obs_goal))
+
+    # -- step ----------------------------------------------------------------------------
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        k, m = self.n_navigators, self.n_adversaries
+        ec = self.cfg.env
+        nav_cmd = tensordict.get((NAV, "action"))
+        commands = [nav_cmd]
+        if m:
+            commands.append(tensordict.get((ADV, "action")))
+        if ec.check_actions:
+            for group, cmd in zip((NAV, ADV), commands):
+                if torch.isnan(cmd).any():
+                    raise ValueError(f"NaN in the {group} action")
+        active = self._active[:, :k]
+        nav_vel = clip_commands(nav_cmd.to(self._pose.dtype), self._nav_low, self._nav_high)
+        nav_vel = nav_vel * active[..., None]
+        velocity = nav_vel
+        if m:
+            v_max = aggressiveness(self._tau_active, ec.aggressiveness).max_speed
+            w = ec.limits.adversary_omega_max
+            high = torch.stack((v_max, torch.full_like(v_max, w)), -1)[:, None]
+            low = torch.tensor([0.0, -w], device=self.device)
+            velocity = torch.cat((nav_vel, clip_commands(commands[1], low, high)), dim=1)
+        pose = unicycle_step(self._pose, velocity, ec.dt)
+        contacts = self.world.contacts(pose, self._half)
+        nav_collided = (contacts.agents[:, :k].any(-1) | contacts.static[:, :k]) & active
+        goal_dist = torch.linalg.vector_norm(pose[:, :k, :2] - self._goal, dim=-1)
+        nav_terms = navigator_reward_terms(
+            self._goal_dist, goal_dist, nav_collided, nav_vel[..., 1], ec.rewards
+        )
+        nav_terms = {name: t * active for name, t in nav_terms.items()}
+        arrived = (goal_dist < ec.rewards.goal_radius) & active
+        adv_terms = None
+        if m:
+            adv_dist = torch.linalg.vector_norm(pose[:, k:, :2] - pose[:, :1, :2], dim=-1)
+            progress = (self._goal_dist - goal_dist)[:, :1]
+            adv_terms = adversary_reward_terms(
+                self._adv_dist,
+                adv_dist,
+                contacts.agents[:, k:, 0],
+                progress,
+                (self.paradigm == BLOCKING)[:, None],
+                ec.rewards,
+            )
+            adv_crash = contacts.agents[:, k:, k:].flatten(1).any(-1) | contacts.static[:, k:].any(-1)
+            terminated = nav_collided[:, 0] | arrived[:, 0] | adv_crash
+            self._adv_dist.copy_(adv_dist)
+        else:
+            still = active & ~(arrived | nav_collided)
+            self._active[:, :k] = still
+            terminated = ~still.any(-1)
+        self._steps += 1
+        truncated = (self._steps >= ec.max_steps) & ~terminated
+        self._pose.copy_(pose)
+        self._velocity.copy_(velocity)
+        self._goal_dist.copy_(goal_dist)
+        scan = self.world.scan(pose, self._half, k)
+        self._scans.copy_(torch.cat((self._scans[:, :, 1:], scan.unsqueeze(-2)), dim=-2))
+        self._observe_adversaries(None)
+        nav_info = dict(nav_terms, arrived=arrived, collided=nav_collided)
+        return self._output(terminated, truncated, nav_info, adv_terms)
+
+    # -- output --------------------------------------------------------------------------
+    def _output(
+        self,
+        terminated: Tensor,
+        truncated: Tensor,
+        nav_info: dict[str, Tensor] | None,
+        adv_info: dict[str, Tensor] | None,
+    ) -> TensorDictBase:
+        is_reset = nav_info is None
+        b, k, m = self.batch_size[0], self.n_navigators, self.n_adversaries
+        dev = self.device
+        done = terminated | truncated
+        flags = {"done": done, "terminated": terminated, "truncated": truncated}
+        out = TensorDict({name: f[:, None] for name, f in flags.items()}, batch_size=[b], device=dev)
+        groups = [(NAV, k, nav_info, self._nav_info_zeros)]
+        if m:
+            groups.append((ADV, m, adv_info, self._adv_info_zeros))
+        for group, count, info, zeros in groups:
+            if info is None:
+                info = zeros(count)
+            info = {name: t.unsqueeze(-1) for name, t in info.items()}
+            entries = {name: f[:, None, None].expand(b, count, 1) for name, f in flags.items()}
+            if not is_reset:
+                entries["reward"] = sum(v for v in info.values() if v.dtype != torch.bool)
+            entries["info"] = TensorDict(info, batch_size=[b, count], device=dev)
+            entries["observation"] = TensorDict(
+                self._group_observation(group), batch_size=[b, count], device=dev
+            )
+            out.set(group, TensorDict(entries, batch_size=[b, count], device=dev))
+        out.set("state", TensorDict(self._state(), batch_size=[b], device=dev))
+        return out
+
+    def _nav_info_zeros(self, count: int) -> dict[str, Tensor]:
+        b = self.batch_size[0]
+        z = torch.zeros(b, count, device=self.device)
+        f = torch.zeros(b, count, dtype=torch.bool, device=self.device)
+        return {"progress": z, "goal": z, "collision": z, "angular": z, "arrived": f, "collided": f}
+
+    def _adv_info_zeros(self, count: int) -> dict[str, Tensor]:
+        z = torch.zeros(self.batch_size[0], count, device=self.device)
+        return {"closing": z, "hit": z, "protagonist_progress": z}
+
+    def _group_observation(self, group: str) -> dict[str, Tensor]:
+        k = self.n_navigators
+        if group == NAV:
+            return {
+                "lidar": self._scans.clone(),
+                "velocity": self._velocity[:, :k].clone(),
+                "goal_polar": goal_polar(self._pose[:, :k], self._goal),
+            }
+        return {
+            "agents": self._adv_obs_agents.clone(),
+            "goal": self._adv_obs_goal.clone(),
+            "velocity": self._velocity[:, k:].clone(),
+        }
+
+    def _state(self) -> dict[str, Tensor]:
+        return {
+            "pose": self._pose.clone(),
+            "velocity": self._velocity.clone(),
+            "half_size": self._half.clone(),
+            "goal": self._goal.clone(),
+            "tau": self._tau_active[:, None].clone(),
+            "paradigm": self.paradigm[:, None].clone(),
+            "active": self._active.clone(),
+            "step_count": self._steps[:, None].clone(),
+        }
+
+    @property
+    def max_episode_time(self) -> float:
+        """Time limit of an episode in simulated seconds."""
+        return self.cfg.env.max_steps * self.cfg.env.dt
+
+    def __repr__(self) -> str:
+        sc = self.cfg.scenario
+        return (
+            f"NavigationGame(scenario={sc.name!r}, num_envs={self.batch_size[0]}, "
+            f"navigators={self.n_navigators}, adversaries={self.n_adversaries}, "
+            f"device={self.device}, tau~{float(self.tau.mean()):.3g})"
+        )

@@ -1,0 +1,257 @@
+"""Layouts: where agents start and where navigators' goals are, sampled for a whole batch at once.
+
+Every sampler returns ``pose [B, N, 3]`` (navigators first) and ``goal [B, K, 2]`` for all rows; the
+caller keeps the rows it resets. Rows whose sample breaks a spacing rule are redrawn (a bounded loop
+over tries, never over rows) so that no start overlaps another agent, a wall or an obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+
+from navrl.sim.geometry import boxes_outside_arena, boxes_overlap, square_half
+
+CHASING, BLOCKING, CROSSING = 0, 1, 2
+SWAP6_STARTS = ((7.73, -2.07), (8.0, 0.0), (7.73, 2.07), (-7.73, 2.07), (-8.0, 0.0), (-7.73, -2.07))
+
+
+class LayoutError(RuntimeError):
+    """No valid placement was found (the spacing rules cannot be met in the space given)."""
+
+
+@dataclass(frozen=True)
+class Obstacles:
+    """Static boxes: centres ``[O, 2]`` (m), headings ``[O]`` (rad), half extents ``[O, 2]`` (m)."""
+
+    center: Tensor
+    angle: Tensor
+    half: Tensor
+
+    @property
+    def count(self) -> int:
+        """Number of boxes O."""
+        return self.center.shape[0]
+
+    @staticmethod
+    def empty(dtype=torch.float32, device=None) -> Obstacles:
+        """No obstacles."""
+        z = torch.zeros(0, 2, dtype=dtype, device=device)
+        return Obstacles(z, torch.zeros(0, dtype=dtype, device=device), z.clone())
+
+
+@dataclass(frozen=True)
+class Arena:
+    """The walled square |x|, |y| <= half (m) and its static boxes."""
+
+    half: float
+    obstacles: Obstacles
+
+
+def _uniform(gen: torch.Generator, shape, low: float, high: float, like: Tensor) -> Tensor:
+    u = torch.rand(shape, generator=gen, dtype=like.dtype, device=like.device)
+    return low + (high - low) * u
+
+
+def _facing(src: Tensor, dst: Tensor) -> Tensor:
+    """Heading (rad) from points ``src [..., 2]`` towards ``dst [..., 2]``."""
+    d = dst - src
+    return torch.atan2(d[..., 1], d[..., 0])
+
+
+def placement_violations(
+    pose: Tensor,
+    half_size: Tensor,
+    goal: Tensor,
+    arena: Arena,
+    min_spacing: float,
+    goal_margin: float,
+) -> Tensor:
+    """True for rows ``[B]`` whose starts overlap (with ``min_spacing`` clearance) each other, the
+    walls or an obstacle, or whose goals lie within ``goal_margin`` of a wall or inside an obstacle.
+
+    Agents are spaced by their circumscribed circles, so the rule holds for any heading.
+    """
+    xy = pose[..., :2]
+    radius = half_size * math.sqrt(2.0)
+    dist = torch.cdist(xy, xy)
+    need = radius.unsqueeze(-1) + radius.unsqueeze(-2) + min_spacing
+    n = xy.shape[-2]
+    eye = torch.eye(n, dtype=torch.bool, device=xy.device)
+    bad = ((dist < need) & ~eye).flatten(-2).any(-1)
+    grown = square_half(half_size + min_spacing)
+    bad |= boxes_outside_arena(xy, pose[..., 2], grown, arena.half).any(-1)
+    bad |= (goal.abs() > arena.half - goal_margin).flatten(-2).any(-1)
+    obs = arena.obstacles
+    if obs.count:
+        b = xy.shape[0]
+        oc = obs.center.expand(b, -1, -1)
+        oa = obs.angle.expand(b, -1)
+        oh = obs.half.expand(b, -1, -1)
+        bad |= boxes_overlap(xy, pose[..., 2], grown, oc, oa, oh).flatten(-2).any(-1)
+        gz = torch.zeros_like(goal[..., 0])
+        gh = torch.full_like(goal, goal_margin)
+        bad |= boxes_overlap(goal, gz, gh, oc, oa, oh).flatten(-2).any(-1)
+    return bad
+
+
+def resample_until_valid(
+    sample: Callable[[], tuple[Tensor, Tensor]],
+    violations: Callable[[Tensor, Tensor], Tensor],
+    mask: Tensor,
+    max_tries: int = 200,
+) -> tuple[Tensor, Tensor]:
+    """Draws ``(pose, goal)`` and redraws the masked rows ``[B]`` that break a rule, up to max_tries."""
+    pose, goal = sample()
+    bad = violations(pose, goal) & mask
+    for _ in range(max_tries):
+        if not bool(bad.any()):
+            return pose, goal
+        new_pose, new_goal = sample()
+        pose = torch.where(bad[:, None, None], new_pose, pose)
+        goal = torch.where(bad[:, None, None], new_goal, goal)
+        bad = violations(pose, goal) & mask
+    if bool(bad.any()):
+        raise LayoutError(
+            f"could not place agents without overlap in {int(bad.sum())} rows after {max_tries} "
+            "tries: reduce scenario.min_spacing or the agent sizes, or enlarge env.arena.size"
+        )
+    return pose, goal
+
+
+@dataclass(frozen=True)
+class AdversarialLayout:
+    """Parameters of the chasing / blocking / crossing starts (m, rad)."""
+
+    goal_distance: tuple[float, float] = (4.0, 5.5)
+    chase_radius: tuple[float, float] = (1.0, 2.0)
+    block_radius: tuple[float, float] = (1.0, 2.0)
+    block_spread: float = math.pi / 2
+    cross_fraction: float = 0.75
+    cross_spread: float = 3.0
+    wall_margin: float = 1.0
+    min_spacing: float = 0.3
+
+
+def sample_adversarial(
+    gen: torch.Generator,
+    paradigm: Tensor,
+    half_size: Tensor,
+    arena: Arena,
+    params: AdversarialLayout,
+    mask: Tensor,
+) -> tuple[Tensor, Tensor]:
+    """Protagonist (agent 0) + M adversaries per row ``[B]``, placed by each row's paradigm.
+
+    Chasing: adversaries on a ring of radius ``chase_radius`` around the protagonist, evenly spread.
+    Blocking: adversaries ``block_radius`` from the goal, within ``block_spread`` of the goal->start
+    direction (between the protagonist and its goal region). Crossing: adversaries on a line across
+    the path at ``cross_fraction`` of the way, so the goal lies behind them. Adversaries face the
+    protagonist; the protagonist's heading is uniform. Returns pose ``[B, 1+M, 3]``, goal ``[B, 1, 2]``.
+    """
+    b, n = half_size.shape
+    m = n - 1
+    like = half_size
+    room = arena.half - params.wall_margin
+    spread_idx = torch.arange(m, dtype=like.dtype, device=like.device)
+
+    def sample() -> tuple[Tensor, Tensor]:
+        start = _uniform(gen, (b, 2), -room, room, like)
+        heading = _uniform(gen, (b,), -math.pi, math.pi, like)
+        dist = _uniform(gen, (b,), *params.goal_distance, like)
+        bearing = _uniform(gen, (b,), -math.pi, math.pi, like)
+        path_dir = torch.stack((torch.cos(bearing), torch.sin(bearing)), -1)
+        goal = start + dist[:, None] * path_dir
+        # Chasing ring.
+        ring_r = _uniform(gen, (b, m), *params.chase_radius, like)
+        ring_a = _uniform(gen, (b, 1), -math.pi, math.pi, like) + 2 * math.pi * spread_idx / m
+        chase = start[:, None] + ring_r[..., None] * torch.stack((torch.cos(ring_a), torch.sin(ring_a)), -1)
+        # Blocking arc around the goal, facing the start.
+        back = bearing[:, None] + math.pi
+        frac = (spread_idx + _uniform(gen, (b, m), 0.0, 1.0, like)) / m  # stratified in [0, 1)
+        arc = back + params.block_spread * (2 * frac - 1)
+        arc_r = _uniform(gen, (b, m), *params.block_radius, like)
+        block = goal[:, None] + arc_r[..., None] * torch.stack((torch.cos(arc), torch.sin(arc)), -1)
+        # Crossing line across the path, goal behind it.
+        normal = torch.stack((-path_dir[:, 1], path_dir[:, 0]), -1)
+        offsets = (
+            torch.linspace(-1.0, 1.0, m, dtype=like.dtype, device=like.device)
+            if m > 1
+            else (torch.zeros(1, dtype=like.dtype, device=like.device))
+        )
+        jitter = _uniform(gen, (b, m), -0.15, 0.15, like)
+        lateral = params.cross_spread * (offsets + jitter)
+        along = dist[:, None] * params.cross_fraction + _uniform(gen, (b, m), -0.25, 0.25, like)
+        cross = start[:, None] + along[..., None] * path_dir[:, None] + lateral[..., None] * normal[:, None]
+        p = paradigm[:, None, None]
+        adv = torch.where(p == CHASING, chase, torch.where(p == BLOCKING, block, cross))
+        adv_heading = _facing(adv, start[:, None])
+        pose = torch.cat(
+            (
+                torch.cat((start, heading[:, None]), -1)[:, None],
+                torch.cat((adv, adv_heading[..., None]), -1),
+            ),
+            dim=1,
+        )
+        return pose, goal[:, None]
+
+    def violations(pose: Tensor, goal: Tensor) -> Tensor:
+        return placement_violations(pose, half_size, goal, arena, params.min_spacing, params.wall_margin)
+
+    return resample_until_valid(sample, violations, mask)
+
+
+def swap6(half_size: Tensor) -> tuple[Tensor, Tensor]:
+    """The authors' 6-robot swap: starts on a radius-8 circle, each goal the antipodal start.
+    half_size ``[B, 6]`` -> pose ``[B, 6, 3]`` facing the goals, goal ``[B, 6, 2]``."""
+    b = half_size.shape[0]
+    start = torch.tensor(SWAP6_STARTS, dtype=half_size.dtype, device=half_size.device)
+    goal = -start
+    heading = _facing(start, goal)
+    pose = torch.cat((start, heading[:, None]), -1)
+    return pose.expand(b, -1, -1).clone(), goal.expand(b, -1, -1).clone()
+
+
+def circle(half_size: Tensor, radius: float) -> tuple[Tensor, Tensor]:
+    """N robots evenly on a circle of ``radius`` m, goal diametrically opposite, facing the centre.
+    half_size ``[B, N]`` -> pose ``[B, N, 3]``, goal ``[B, N, 2]``."""
+    b, n = half_size.shape
+    a = torch.arange(n, dtype=half_size.dtype, device=half_size.device) * (2 * math.pi / n)
+    start = radius * torch.stack((torch.cos(a), torch.sin(a)), -1)
+    pose = torch.cat((start, (a + math.pi)[:, None]), -1)
+    return pose.expand(b, -1, -1).clone(), (-start).expand(b, -1, -1).clone()
+
+
+def sample_random(
+    gen: torch.Generator,
+    half_size: Tensor,
+    arena: Arena,
+    goal_distance: tuple[float, float],
+    wall_margin: float,
+    min_spacing: float,
+    mask: Tensor,
+) -> tuple[Tensor, Tensor]:
+    """N robots with uniform starts and headings, each goal ``goal_distance`` m from its start;
+    starts and goals are each ``min_spacing`` apart. -> pose ``[B, N, 3]``, goal ``[B, N, 2]``."""
+    b, n = half_size.shape
+    like = half_size
+    room = arena.half - wall_margin
+
+    def sample() -> tuple[Tensor, Tensor]:
+        start = _uniform(gen, (b, n, 2), -room, room, like)
+        heading = _uniform(gen, (b, n, 1), -math.pi, math.pi, like)
+        dist = _uniform(gen, (b, n, 1), *goal_distance, like)
+        bearing = _uniform(gen, (b, n), -math.pi, math.pi, like)
+        goal = start + dist * torch.stack((torch.cos(bearing), torch.sin(bearing)), -1)
+        return torch.cat((start, heading), -1), goal
+
+    def violations(pose: Tensor, goal: Tensor) -> Tensor:
+        bad = placement_violations(pose, half_size, goal, arena, min_spacing, wall_margin)
+        gd = torch.cdist(goal, goal) + torch.eye(n, dtype=like.dtype, device=like.device) * 1e9
+        return bad | (gd < min_spacing + 2 * half_size.amax(-1)[:, None, None]).flatten(1).any(-1)
+
+    return resample_until_valid(sample, violations, mask)

@@ -1,0 +1,105 @@
+"""2D LIDAR by exact ray casting against oriented boxes (slab test) and the arena walls.
+
+Beam ``r`` of a sensor at pose (x, y, theta) points along ``theta + beam_angles[r]``. A reading is
+the distance (m) to the nearest surface hit, clipped to ``max_range``; a sensor inside a box reads 0.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import torch
+from torch import Tensor
+
+_EPS = 1e-9
+
+
+def beam_angles(n_beams: int, dtype=torch.float32, device=None) -> Tensor:
+    """Beam directions relative to the heading: ``2 pi i / n_beams`` for i < n_beams, ``[n_beams]``."""
+    return torch.arange(n_beams, dtype=dtype, device=device) * (2 * math.pi / n_beams)
+
+
+def _safe(d: Tensor) -> Tensor:
+    # A direction component of exactly 0 would give 0 * inf = nan in the slab test.
+    return torch.where(d.abs() < _EPS, torch.full_like(d, _EPS), d)
+
+
+def ray_box_distance(
+    origin: Tensor,
+    rel_cos: Tensor,
+    rel_sin: Tensor,
+    half: Tensor,
+    beam_cos: Tensor,
+    beam_sin: Tensor,
+) -> Tensor:
+    """Slab-test distances from sensors to boxes, in each box's frame.
+
+    origin ``[*B, K, J, 2]``: sensor position in box j's frame (m); rel_cos/rel_sin ``[*B, K, J, 1]``:
+    cos/sin of (sensor heading - box heading); half ``[*B, K, J, 2]``; beam_cos/sin ``[R]``.
+    Returns ``[*B, K, J, R]`` (m, ``inf`` where the beam misses).
+    """
+    dx = _safe(rel_cos * beam_cos - rel_sin * beam_sin)
+    dy = _safe(rel_sin * beam_cos + rel_cos * beam_sin)
+    ox, oy = origin[..., 0:1], origin[..., 1:2]
+    hx, hy = half[..., 0:1], half[..., 1:2]
+    tx1 = (-hx - ox) / dx
+    tx2 = (hx - ox) / dx
+    ty1 = (-hy - oy) / dy
+    ty2 = (hy - oy) / dy
+    t_near = torch.maximum(torch.minimum(tx1, tx2), torch.minimum(ty1, ty2))
+    t_far = torch.minimum(torch.maximum(tx1, tx2), torch.maximum(ty1, ty2))
+    hit = (t_near <= t_far) & (t_far >= 0)
+    return torch.where(hit, t_near.clamp_min(0.0), torch.full_like(t_near, math.inf))
+
+
+def arena_exit_distance(pose: Tensor, beam_cos: Tensor, beam_sin: Tensor, arena_half: float) -> Tensor:
+    """Distance from sensors ``[*B, K, 3]`` inside the square |x|,|y| <= arena_half to its walls
+    along each beam -> ``[*B, K, R]`` (m)."""
+    c, s = torch.cos(pose[..., 2:3]), torch.sin(pose[..., 2:3])
+    dx = _safe(c * beam_cos - s * beam_sin)
+    dy = _safe(s * beam_cos + c * beam_sin)
+    x, y = pose[..., 0:1], pose[..., 1:2]
+    tx = (torch.copysign(torch.full_like(dx, arena_half), dx) - x) / dx
+    ty = (torch.copysign(torch.full_like(dy, arena_half), dy) - y) / dy
+    return torch.minimum(tx, ty).clamp_min(0.0)
+
+
+def lidar_scan(
+    pose: Tensor,
+    box_center: Tensor,
+    box_angle: Tensor,
+    box_half: Tensor,
+    beam_cos: Tensor,
+    beam_sin: Tensor,
+    arena_half: float,
+    max_range: float,
+) -> Tensor:
+    """LIDAR readings ``[*B, K, R]`` (m) of sensors at poses ``[*B, K, 3]``.
+
+    Each sensor k sees its own set of boxes: centres ``[*B, K, J, 2]``, headings ``[*B, K, J]``,
+    half extents ``[*B, K, J, 2]`` (J may be 0); the arena walls are always seen.
+    """
+    walls = arena_exit_distance(pose, beam_cos, beam_sin, arena_half)
+    if box_center.shape[-2] > 0:
+        rel = pose[..., None, :2] - box_center  # sensor relative to box centre, world frame
+        c, s = torch.cos(box_angle), torch.sin(box_angle)
+        origin = torch.stack((c * rel[..., 0] + s * rel[..., 1], -s * rel[..., 0] + c * rel[..., 1]), dim=-1)
+        dtheta = pose[..., None, 2] - box_angle
+        boxes = ray_box_distance(
+            origin,
+            torch.cos(dtheta)[..., None],
+            torch.sin(dtheta)[..., None],
+            box_half,
+            beam_cos,
+            beam_sin,
+        )
+        walls = torch.minimum(walls, boxes.amin(dim=-2))
+    return walls.clamp_max(max_range)
+
+
+def make_lidar(compile: bool = False) -> Callable[..., Tensor]:
+    """Returns :func:`lidar_scan`, compiled with ``torch.compile`` when asked."""
+    if not compile:
+        return lidar_scan
+    return torch.compile(lidar_scan, dynamic=False, fullgraph=True)

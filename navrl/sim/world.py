@@ -1,0 +1,101 @@
+"""The batched world: collisions and LIDAR scans for agents in an arena (torch only)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+
+from navrl.sim.geometry import boxes_outside_arena, boxes_overlap, square_half
+from navrl.sim.layouts import Arena
+from navrl.sim.lidar import beam_angles, make_lidar
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """Who touches what: ``agents [*B, N, N]`` (symmetric, false on the diagonal) and
+    ``static [*B, N]`` (walls or obstacles)."""
+
+    agents: Tensor
+    static: Tensor
+
+
+class World:
+    """Static geometry (arena, obstacles, LIDAR beams) and the batched queries on agent states."""
+
+    def __init__(
+        self,
+        arena: Arena,
+        n_beams: int,
+        max_range: float,
+        compile_lidar: bool = False,
+        dtype: torch.dtype = torch.float32,
+        device: torch.device | str = "cpu",
+    ) -> None:
+        self.arena = arena
+        self.max_range = float(max_range)
+        angles = beam_angles(n_beams, dtype=dtype, device=device)
+        self.beam_cos, self.beam_sin = torch.cos(angles), torch.sin(angles)
+        self._lidar = make_lidar(compile_lidar)
+
+    def contacts(self, pose: Tensor, half_size: Tensor) -> Contacts:
+        """Collisions of square agents: pose ``[*B, N, 3]``, half_size ``[*B, N]`` (m)."""
+        xy, th, half = pose[..., :2], pose[..., 2], square_half(half_size)
+        pair = boxes_overlap(xy, th, half, xy, th, half)
+        n = pose.shape[-2]
+        pair &= ~torch.eye(n, dtype=torch.bool, device=pose.device)
+        static = boxes_outside_arena(xy, th, half, self.arena.half)
+        obs = self.arena.obstacles
+        if obs.count:
+            batch = pose.shape[:-2]
+            static |= boxes_overlap(
+                xy,
+                th,
+                half,
+                obs.center.expand(*batch, -1, -1),
+                obs.angle.expand(*batch, -1),
+                obs.half.expand(*batch, -1, -1),
+            ).any(-1)
+        return Contacts(pair, static)
+
+    def scan(self, pose: Tensor, half_size: Tensor, n_sensors: int) -> Tensor:
+        """LIDAR of the first ``n_sensors`` agents: pose ``[*B, N, 3]`` -> ``[*B, K, n_beams]`` (m).
+
+        Each sensor sees every other agent's square, the walls and the obstacles, not itself.
+        """
+        n = pose.shape[-2]
+        batch = pose.shape[:-2]
+        others = _others_index(n, n_sensors, pose.device)  # [K, N-1]
+        center = pose[..., others, :2]  # [*B, K, N-1, 2]
+        angle = pose[..., others, 2]
+        half = square_half(half_size[..., others])
+        obs = self.arena.obstacles
+        if obs.count:
+            shape = (*batch, n_sensors, obs.count)
+            center = torch.cat((center, obs.center.expand(*shape, 2)), -2)
+            angle = torch.cat((angle, obs.angle.expand(*shape)), -1)
+            half = torch.cat((half, obs.half.expand(*shape, 2)), -2)
+        return self._lidar(
+            pose[..., :n_sensors, :],
+            center,
+            angle,
+            half,
+            self.beam_cos,
+            self.beam_sin,
+            self.arena.half,
+            self.max_range,
+        )
+
+
+_OTHERS_CACHE: dict[tuple[int, int, str], Tensor] = {}
+
+
+def _others_index(n: int, k: int, device: torch.device) -> Tensor:
+    """Row i lists every agent index except i, for the first k agents: ``[k, n-1]`` (long)."""
+    key = (n, k, str(device))
+    if key not in _OTHERS_CACHE:
+        idx = torch.arange(n, device=device).expand(k, n)
+        keep = idx != torch.arange(k, device=device)[:, None]
+        _OTHERS_CACHE[key] = idx[keep].reshape(k, n - 1)
+    return _OTHERS_CACHE[key]
