@@ -99,8 +99,11 @@ def apply_overrides(cfg: GameConfig, overrides: dict[str, Any]) -> GameConfig:
     paths = leaf_paths(cfg)
     for key, value in overrides.items():
         path = _resolve_key(key, paths)
+        nested: Any = value
+        for part in reversed(path.split(".")):
+            nested = {part: nested}
         try:
-            OmegaConf.update(node, path, value, merge=False)
+            node = OmegaConf.merge(node, nested)
         except Exception as err:
             raise ConfigError(f"invalid config value {path}={value!r}: {err}") from err
     return validate(OmegaConf.to_object(node))

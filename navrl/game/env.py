@@ -187,21 +187,22 @@ class NavigationGame(EnvBase):
         adv = (aggressiveness(tau, self.cfg.env.aggressiveness).side / 2)[:, None].expand(-1, m)
         return torch.cat((nav, adv), dim=1)
 
-    def _sample_layout(self, half: Tensor, mask: Tensor) -> tuple[Tensor, Tensor]:
+    def _sample_layout(self, rows: Tensor, half: Tensor) -> tuple[Tensor, Tensor]:
         sc = self.cfg.scenario
         arena = self.world.arena
+        everyone = torch.ones(rows.shape[0], dtype=torch.bool, device=self.device)
         if sc.layout == "adversarial":
-            return sample_adversarial(self.rng, self.paradigm, half, arena, self._layout, mask)
+            return sample_adversarial(self.rng, self.paradigm[rows], half, arena, self._layout, everyone)
         if sc.layout == "swap6":
             return swap6(half)
         if sc.layout == "circle":
             return circle(half, sc.circle_radius)
         return sample_random(
-            self.rng, half, arena, tuple(sc.goal_distance), sc.wall_margin, sc.min_spacing, mask
+            self.rng, half, arena, tuple(sc.goal_distance), sc.wall_margin, sc.min_spacing, everyone
         )
 
     def _explicit_placement(
-        self, td: TensorDictBase, mask: Tensor, half: Tensor
+        self, td: TensorDictBase, rows: Tensor, half: Tensor
     ) -> tuple[Tensor, Tensor, Tensor] | None:
         pose = td.get(("state", "pose"), None)
         if pose is None:
@@ -210,81 +211,75 @@ class NavigationGame(EnvBase):
         goal = td.get(("state", "goal"), None)
         if goal is None:
             raise ValueError("an explicit ('state', 'pose') needs ('state', 'goal') [B, K, 2] too")
-        half = td.get(("state", "half_size"), half)
-        pose, goal, half = (t.to(self.device, torch.float32) for t in (pose, goal, half))
-        for name, t, shape in (
-            ("pose", pose, (b, n, 3)),
-            ("goal", goal, (b, k, 2)),
-            ("half_size", half, (b, n)),
-        ):
+        given_half = td.get(("state", "half_size"), None)
+        checks = [("pose", pose, (b, n, 3)), ("goal", goal, (b, k, 2))]
+        if given_half is not None:
+            checks.append(("half_size", given_half, (b, n)))
+        for name, t, shape in checks:
             if tuple(t.shape) != shape:
                 raise ValueError(f"('state', '{name}') must have shape {list(shape)}, got {list(t.shape)}")
             if not torch.isfinite(t).all():
                 raise ValueError(f"('state', '{name}') holds NaN or inf")
-        if torch.any(half[mask] <= 0):
-            raise ValueError("('state', 'half_size') must be > 0 m")
+        pose = pose.to(self.device, torch.float32)[rows]
+        goal = goal.to(self.device, torch.float32)[rows]
+        if given_half is not None:
+            half = given_half.to(self.device, torch.float32)[rows]
+            if torch.any(half <= 0):
+                raise ValueError("('state', 'half_size') must be > 0 m")
         contacts = self.world.contacts(pose, half)
-        clash = (contacts.agents.flatten(1).any(-1) | contacts.static.any(-1)) & mask
+        clash = contacts.agents.flatten(1).any(-1) | contacts.static.any(-1)
         if clash.any():
-            rows = clash.nonzero().flatten().tolist()[:8]
             raise ValueError(
                 f"explicit placement overlaps (agents with each other, a wall or an obstacle) in "
-                f"rows {rows}: every footprint must be clear"
+                f"rows {rows[clash].tolist()[:8]}: every footprint must be clear"
             )
         limit = self.world.arena.half
-        outside = (goal.abs() >= limit).flatten(1).any(-1) & mask
+        outside = (goal.abs() >= limit).flatten(1).any(-1)
         if outside.any():
             raise ValueError(
-                f"explicit goal outside the arena in rows {outside.nonzero().flatten().tolist()[:8]}:"
+                f"explicit goal outside the arena in rows {rows[outside].tolist()[:8]}:"
                 f" allowed |x|, |y| < {limit} m"
             )
         return pose, goal, half
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         mask = self._reset_mask(tensordict)
-        self._tau_active.copy_(torch.where(mask, self.tau, self._tau_active))
-        half = self._sizes(self._tau_active)
-        placed = self._explicit_placement(tensordict, mask, half) if tensordict is not None else None
-        if placed is None:
-            pose, goal = self._sample_layout(half, mask)
-        else:
-            pose, goal, half = placed
-        rows3 = mask[:, None, None]
-        self._pose.copy_(torch.where(rows3, pose, self._pose))
-        self._goal.copy_(torch.where(rows3, goal, self._goal))
-        self._half.copy_(torch.where(mask[:, None], half, self._half))
-        self._velocity.masked_fill_(rows3, 0.0)
-        self._active.masked_fill_(mask[:, None], True)
-        self._steps.masked_fill_(mask, 0)
-        self._update_distances(mask)
-        scan = self.world.scan(self._pose, self._half, self.n_navigators)
-        fresh = scan.unsqueeze(-2).expand_as(self._scans)
-        self._scans.copy_(torch.where(mask[:, None, None, None], fresh, self._scans))
-        self._observe_adversaries(mask)
+        # Work on the reset rows only: a partial reset touches a few rows of a large batch.
+        rows = mask.nonzero().squeeze(-1)
+        if rows.numel():
+            self._reset_rows(rows, tensordict)
         zeros = torch.zeros(self.batch_size[0], dtype=torch.bool, device=self.device)
         return self._output(zeros, zeros, None, None)
 
-    def _update_distances(self, mask: Tensor) -> None:
+    def _reset_rows(self, rows: Tensor, tensordict: TensorDictBase | None) -> None:
         k = self.n_navigators
-        d = torch.linalg.vector_norm(self._pose[:, :k, :2] - self._goal, dim=-1)
-        self._goal_dist.copy_(torch.where(mask[:, None], d, self._goal_dist))
-        if self.adversarial:
-            a = torch.linalg.vector_norm(self._pose[:, k:, :2] - self._pose[:, :1, :2], dim=-1)
-            self._adv_dist.copy_(torch.where(mask[:, None], a, self._adv_dist))
-
-    def _observe_adversaries(self, mask: Tensor | None) -> None:
-        if not self.adversarial:
-            return
-        std = aggressiveness(self._tau_active, self.cfg.env.aggressiveness).noise_std
-        agents, goal = adversary_observation(
-            self._pose, self._goal[:, 0], self.n_navigators, self._adv_others, std, self.rng
-        )
-        if mask is None:
-            self._adv_obs_agents.copy_(agents)
-            self._adv_obs_goal.copy_(goal)
+        tau = self.tau[rows]
+        self._tau_active[rows] = tau
+        half = self._sizes(tau)
+        placed = self._explicit_placement(tensordict, rows, half) if tensordict is not None else None
+        if placed is None:
+            pose, goal = self._sample_layout(rows, half)
         else:
-            self._adv_obs_agents.copy_(torch.where(mask[:, None, None, None], agents, self._adv_obs_agents))
-            self._adv_obs_goal.copy_(torch.where(mask[:, None, None], goal, self._adv_obs_goal))
+            pose, goal, half = placed
+        self._pose[rows] = pose
+        self._goal[rows] = goal
+        self._half[rows] = half
+        self._velocity[rows] = 0.0
+        self._active[rows] = True
+        self._steps[rows] = 0
+        self._goal_dist[rows] = torch.linalg.vector_norm(pose[:, :k, :2] - goal, dim=-1)
+        # Few rows: the eager LIDAR avoids a recompilation for every new row count.
+        scan = self.world.scan(pose, half, k, compiled=False)
+        self._scans[rows] = scan.unsqueeze(-2).expand(-1, -1, self._scans.shape[-2], -1)
+        if self.adversarial:
+            self._adv_dist[rows] = torch.linalg.vector_norm(pose[:, k:, :2] - pose[:, :1, :2], dim=-1)
+            agents, goal_seen = self._adversary_view(pose, goal, tau)
+            self._adv_obs_agents[rows] = agents
+            self._adv_obs_goal[rows] = goal_seen
+
+    def _adversary_view(self, pose: Tensor, goal: Tensor, tau: Tensor) -> tuple[Tensor, Tensor]:
+        std = aggressiveness(tau, self.cfg.env.aggressiveness).noise_std
+        return adversary_observation(pose, goal[:, 0], self.n_navigators, self._adv_others, std, self.rng)
 
     # -- step ----------------------------------------------------------------------------
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
@@ -343,7 +338,10 @@ class NavigationGame(EnvBase):
         self._goal_dist.copy_(goal_dist)
         scan = self.world.scan(pose, self._half, k)
         self._scans.copy_(torch.cat((self._scans[:, :, 1:], scan.unsqueeze(-2)), dim=-2))
-        self._observe_adversaries(None)
+        if m:
+            agents, goal_seen = self._adversary_view(pose, self._goal, self._tau_active)
+            self._adv_obs_agents.copy_(agents)
+            self._adv_obs_goal.copy_(goal_seen)
         nav_info = dict(nav_terms, arrived=arrived, collided=nav_collided)
         return self._output(terminated, truncated, nav_info, adv_terms)
 
@@ -414,6 +412,14 @@ class NavigationGame(EnvBase):
             "active": self._active.clone(),
             "step_count": self._steps[:, None].clone(),
         }
+
+    @property
+    def group_map(self) -> dict[str, list[str]]:
+        """Agent names per group (as torchrl's multi-agent envs expose them), navigators first."""
+        groups = {NAV: [f"{NAV}_{i}" for i in range(self.n_navigators)]}
+        if self.n_adversaries:
+            groups[ADV] = [f"{ADV}_{i}" for i in range(self.n_adversaries)]
+        return groups
 
     @property
     def max_episode_time(self) -> float:

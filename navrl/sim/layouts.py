@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-from navrl.sim.geometry import boxes_outside_arena, boxes_overlap, square_half
+from navrl.sim.geometry import boxes_outside_arena, boxes_overlap, square_half, wrap_angle
 
 CHASING, BLOCKING, CROSSING = 0, 1, 2
 SWAP6_STARTS = ((7.73, -2.07), (8.0, 0.0), (7.73, 2.07), (-7.73, 2.07), (-8.0, 0.0), (-7.73, -2.07))
@@ -61,6 +61,17 @@ def _facing(src: Tensor, dst: Tensor) -> Tensor:
     """Heading (rad) from points ``src [..., 2]`` towards ``dst [..., 2]``."""
     d = dst - src
     return torch.atan2(d[..., 1], d[..., 0])
+
+
+def _toward_room(start: Tensor, dist: Tensor, bearing: Tensor, room: float) -> Tensor:
+    """Flips a bearing (rad) by pi where the goal it gives would leave the square |x|,|y| <= room.
+
+    Near a wall this favours directions into the room (a feasible direction whose opposite is not
+    gets twice the mass); in the open it changes nothing. It cuts the redraws of rows near walls.
+    """
+    ahead = start + dist[..., None] * torch.stack((torch.cos(bearing), torch.sin(bearing)), -1)
+    outside = (ahead.abs() > room).any(-1)
+    return torch.where(outside, bearing + math.pi, bearing)
 
 
 def placement_violations(
@@ -163,7 +174,7 @@ def sample_adversarial(
         start = _uniform(gen, (b, 2), -room, room, like)
         heading = _uniform(gen, (b,), -math.pi, math.pi, like)
         dist = _uniform(gen, (b,), *params.goal_distance, like)
-        bearing = _uniform(gen, (b,), -math.pi, math.pi, like)
+        bearing = _toward_room(start, dist, _uniform(gen, (b,), -math.pi, math.pi, like), room)
         path_dir = torch.stack((torch.cos(bearing), torch.sin(bearing)), -1)
         goal = start + dist[:, None] * path_dir
         # Chasing ring.
@@ -222,7 +233,7 @@ def circle(half_size: Tensor, radius: float) -> tuple[Tensor, Tensor]:
     b, n = half_size.shape
     a = torch.arange(n, dtype=half_size.dtype, device=half_size.device) * (2 * math.pi / n)
     start = radius * torch.stack((torch.cos(a), torch.sin(a)), -1)
-    pose = torch.cat((start, (a + math.pi)[:, None]), -1)
+    pose = torch.cat((start, wrap_angle(a + math.pi)[:, None]), -1)
     return pose.expand(b, -1, -1).clone(), (-start).expand(b, -1, -1).clone()
 
 
@@ -245,7 +256,7 @@ def sample_random(
         start = _uniform(gen, (b, n, 2), -room, room, like)
         heading = _uniform(gen, (b, n, 1), -math.pi, math.pi, like)
         dist = _uniform(gen, (b, n, 1), *goal_distance, like)
-        bearing = _uniform(gen, (b, n), -math.pi, math.pi, like)
+        bearing = _toward_room(start, dist[..., 0], _uniform(gen, (b, n), -math.pi, math.pi, like), room)
         goal = start + dist * torch.stack((torch.cos(bearing), torch.sin(bearing)), -1)
         return torch.cat((start, heading), -1), goal
 

@@ -12,7 +12,10 @@ from collections.abc import Callable
 import torch
 from torch import Tensor
 
-_EPS = 1e-9
+# A direction component below this is treated as parallel to that slab: over the 3.5 m range such
+# a beam drifts by < 4 micrometres, and the slab test becomes exact and symmetric for it (a beam
+# running along a face hits it from either side, as touching counts in the collision test).
+_PARALLEL = 1e-6
 
 
 def beam_angles(n_beams: int, dtype=torch.float32, device=None) -> Tensor:
@@ -20,9 +23,18 @@ def beam_angles(n_beams: int, dtype=torch.float32, device=None) -> Tensor:
     return torch.arange(n_beams, dtype=dtype, device=device) * (2 * math.pi / n_beams)
 
 
-def _safe(d: Tensor) -> Tensor:
-    # A direction component of exactly 0 would give 0 * inf = nan in the slab test.
-    return torch.where(d.abs() < _EPS, torch.full_like(d, _EPS), d)
+def _slab(o: Tensor, h: Tensor, d: Tensor) -> tuple[Tensor, Tensor]:
+    """Entry/exit ray parameters through the slab |x| <= h for origins o and directions d."""
+    parallel = d.abs() < _PARALLEL
+    inv = 1.0 / torch.where(parallel, torch.ones_like(d), d)
+    t1 = (-h - o) * inv
+    t2 = (h - o) * inv
+    inside = o.abs() <= h + _PARALLEL  # within a micrometre of the face counts as on it
+    big = torch.where(inside, math.inf, -math.inf)  # parallel: all of the ray or none of it
+    return (
+        torch.where(parallel, -big, torch.minimum(t1, t2)),
+        torch.where(parallel, big, torch.maximum(t1, t2)),
+    )
 
 
 def ray_box_distance(
@@ -39,16 +51,12 @@ def ray_box_distance(
     cos/sin of (sensor heading - box heading); half ``[*B, K, J, 2]``; beam_cos/sin ``[R]``.
     Returns ``[*B, K, J, R]`` (m, ``inf`` where the beam misses).
     """
-    dx = _safe(rel_cos * beam_cos - rel_sin * beam_sin)
-    dy = _safe(rel_sin * beam_cos + rel_cos * beam_sin)
-    ox, oy = origin[..., 0:1], origin[..., 1:2]
-    hx, hy = half[..., 0:1], half[..., 1:2]
-    tx1 = (-hx - ox) / dx
-    tx2 = (hx - ox) / dx
-    ty1 = (-hy - oy) / dy
-    ty2 = (hy - oy) / dy
-    t_near = torch.maximum(torch.minimum(tx1, tx2), torch.minimum(ty1, ty2))
-    t_far = torch.minimum(torch.maximum(tx1, tx2), torch.maximum(ty1, ty2))
+    dx = rel_cos * beam_cos - rel_sin * beam_sin
+    dy = rel_sin * beam_cos + rel_cos * beam_sin
+    tx_in, tx_out = _slab(origin[..., 0:1], half[..., 0:1], dx)
+    ty_in, ty_out = _slab(origin[..., 1:2], half[..., 1:2], dy)
+    t_near = torch.maximum(tx_in, ty_in)
+    t_far = torch.minimum(tx_out, ty_out)
     hit = (t_near <= t_far) & (t_far >= 0)
     return torch.where(hit, t_near.clamp_min(0.0), torch.full_like(t_near, math.inf))
 
@@ -57,8 +65,9 @@ def arena_exit_distance(pose: Tensor, beam_cos: Tensor, beam_sin: Tensor, arena_
     """Distance from sensors ``[*B, K, 3]`` inside the square |x|,|y| <= arena_half to its walls
     along each beam -> ``[*B, K, R]`` (m)."""
     c, s = torch.cos(pose[..., 2:3]), torch.sin(pose[..., 2:3])
-    dx = _safe(c * beam_cos - s * beam_sin)
-    dy = _safe(s * beam_cos + c * beam_sin)
+    dx = c * beam_cos - s * beam_sin
+    dy = s * beam_cos + c * beam_sin
+    # Exactly parallel to a wall: that wall is never reached (1/0 = inf, and inf - x = inf).
     x, y = pose[..., 0:1], pose[..., 1:2]
     tx = (torch.copysign(torch.full_like(dx, arena_half), dx) - x) / dx
     ty = (torch.copysign(torch.full_like(dy, arena_half), dy) - y) / dy

@@ -9,7 +9,7 @@ from torch import Tensor
 
 from navrl.sim.geometry import boxes_outside_arena, boxes_overlap, square_half
 from navrl.sim.layouts import Arena
-from navrl.sim.lidar import beam_angles, make_lidar
+from navrl.sim.lidar import beam_angles, lidar_scan, make_lidar
 
 
 @dataclass(frozen=True)
@@ -59,10 +59,11 @@ class World:
             ).any(-1)
         return Contacts(pair, static)
 
-    def scan(self, pose: Tensor, half_size: Tensor, n_sensors: int) -> Tensor:
+    def scan(self, pose: Tensor, half_size: Tensor, n_sensors: int, compiled: bool = True) -> Tensor:
         """LIDAR of the first ``n_sensors`` agents: pose ``[*B, N, 3]`` -> ``[*B, K, n_beams]`` (m).
 
         Each sensor sees every other agent's square, the walls and the obstacles, not itself.
+        ``compiled=False`` forces the eager kernel (for odd batch sizes such as partial resets).
         """
         n = pose.shape[-2]
         batch = pose.shape[:-2]
@@ -76,7 +77,8 @@ class World:
             center = torch.cat((center, obs.center.expand(*shape, 2)), -2)
             angle = torch.cat((angle, obs.angle.expand(*shape)), -1)
             half = torch.cat((half, obs.half.expand(*shape, 2)), -2)
-        return self._lidar(
+        lidar = self._lidar if compiled else lidar_scan
+        return lidar(
             pose[..., :n_sensors, :],
             center,
             angle,

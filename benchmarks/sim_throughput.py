@@ -1,0 +1,107 @@
+"""Env-steps/s of the Markov game with random actions, eager vs compiled LIDAR.
+
+Times ``env.step_and_maybe_reset`` (the collector's path: physics, LIDAR, rewards, partial resets
+and torchrl's tensordict plumbing) for the adversarial game (1 LIDAR robot + 3 adversaries, mixed
+paradigms, tau=1) and the 6-robot swap (6 LIDAR robots), and the LIDAR call alone.
+
+    python benchmarks/sim_throughput.py                      # full table, writes results JSON
+    python benchmarks/sim_throughput.py --batches 64 1024 --modes eager
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from pathlib import Path
+
+import torch
+
+import navrl
+
+SCENARIOS = {"adversarial": "mixed", "swap6": "swap6"}
+
+
+def time_env(scenario: str, num_envs: int, compiled: bool, seconds: float) -> dict:
+    """Steps one env with fresh random actions; returns env-steps/s and step latency (ms)."""
+    env = navrl.make_env(scenario, num_envs=num_envs, seed=0, tau=1.0, compile=compiled)
+    specs = {g: env.full_action_spec[g, "action"] for g in env.group_map}
+    td = env.reset()
+
+    def step(td):
+        for group, spec in specs.items():
+            td[group, "action"] = spec.rand()
+        return env.step_and_maybe_reset(td)[1]
+
+    t0 = time.perf_counter()
+    for _ in range(3):  # warm-up (and compilation)
+        td = step(td)
+    warmup = time.perf_counter() - t0
+    n, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds or n < 5:
+        td = step(td)
+        n += 1
+    elapsed = time.perf_counter() - start
+    # LIDAR alone, same state.
+    pose, half = env._pose, env._half
+    k = env.n_navigators
+    for _ in range(2):
+        env.world.scan(pose, half, k)
+    m, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds / 3 or m < 5:
+        env.world.scan(pose, half, k)
+        m += 1
+    lidar_ms = (time.perf_counter() - start) / m * 1e3
+    return {
+        "scenario": scenario,
+        "num_envs": num_envs,
+        "mode": "compiled" if compiled else "eager",
+        "env_steps_per_s": num_envs * n / elapsed,
+        "step_ms": elapsed / n * 1e3,
+        "lidar_ms": lidar_ms,
+        "warmup_s": warmup,
+        "timed_steps": n,
+    }
+
+
+def main() -> None:
+    """Runs the grid, prints a table and writes JSON."""
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    parser.add_argument("--batches", type=int, nargs="+", default=[1, 64, 1024, 4096])
+    parser.add_argument("--scenarios", nargs="+", default=list(SCENARIOS), choices=list(SCENARIOS))
+    parser.add_argument("--modes", nargs="+", default=["eager", "compiled"], choices=["eager", "compiled"])
+    parser.add_argument("--seconds", type=float, default=2.0, help="timed seconds per cell")
+    parser.add_argument("--out", default="benchmarks/results/sim_throughput.json")
+    args = parser.parse_args()
+    rows = []
+    header = f"{'scenario':<12} {'envs':>5} {'mode':<9} {'env-steps/s':>12} {'step ms':>9} {'lidar ms':>9}"
+    print(header)
+    print("-" * len(header))
+    for name in args.scenarios:
+        for b in args.batches:
+            for mode in args.modes:
+                r = time_env(SCENARIOS[name], b, mode == "compiled", args.seconds)
+                r["scenario"] = name
+                rows.append(r)
+                print(
+                    f"{name:<12} {b:>5} {mode:<9} {r['env_steps_per_s']:>12,.0f} "
+                    f"{r['step_ms']:>9.2f} {r['lidar_ms']:>9.2f}",
+                    flush=True,
+                )
+    meta = {
+        "torch": torch.__version__,
+        "threads": torch.get_num_threads(),
+        "machine": platform.machine(),
+        "processor": platform.processor(),
+        "python": platform.python_version(),
+        "navrl": navrl.__version__,
+    }
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({"meta": meta, "results": rows}, indent=2))
+    print(f"\nwrote {out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,74 @@
+"""Config: Hydra YAML and the Python schema agree; invalid values fail with a clear message."""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+
+import pytest
+
+import navrl
+from navrl.config import CONF_DIR, ConfigError, EnvConfig, GameConfig, load, to_game_config
+
+SCENARIOS = sorted(p.stem for p in (CONF_DIR / "scenario").glob("*.yaml"))
+
+
+def test_env_yaml_equals_schema_defaults():
+    cfg = to_game_config(load("game.yaml"))
+    assert asdict(cfg.env) == asdict(EnvConfig())
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_every_scenario_yaml_composes_and_validates(scenario):
+    cfg = to_game_config(load("game.yaml", [f"scenario={scenario}"]))
+    assert cfg.scenario.name == scenario
+
+
+def test_hydra_overrides_and_python_overrides_agree():
+    via_hydra = to_game_config(
+        load("conf/game.yaml", ["scenario=crossing", "env.lidar.n_beams=90", "scenario.tau=0.25"])
+    )
+    via_python = navrl.make_env("crossing", num_envs=64, n_beams=90, tau=0.25).cfg
+    assert asdict(via_hydra) == asdict(via_python)
+
+
+def test_wrong_type_and_unknown_key_in_yaml_overrides():
+    # The schema sits in each group's defaults list, so Hydra itself rejects a wrong type.
+    with pytest.raises(Exception, match=r"env\.lidar\.n_beams"):
+        load("game.yaml", ["env.lidar.n_beams=many"])
+    with pytest.raises(ConfigError, match="n_beams"):
+        navrl.make_env("chasing", n_beams="many")
+    with pytest.raises(Exception, match="wheels"):
+        load("game.yaml", ["env.wheels=4"])
+
+
+def test_missing_config_file_is_named():
+    with pytest.raises(FileNotFoundError, match=r"nope\.yaml"):
+        load("nope.yaml")
+
+
+def test_obstacles_from_config_are_seen_by_lidar_and_block_spawns():
+    env = navrl.make_env(
+        "chasing",
+        num_envs=1,
+        obstacles=[{"x": 0.0, "y": 0.0, "half_x": 0.5, "half_y": 0.5, "angle": 0.0}],
+    )
+    from tests.conftest import place
+
+    far = [[-8.0, 8.0, 0.0], [-8.0, -8.0, 0.0], [8.0, -8.0, 0.0]]
+    td = place(env, [[-2.0, 0.0, 0.0], *far], [[-2.0, 5.0]])
+    assert td["navigator", "observation", "lidar"][0, 0, 0, 0].item() == pytest.approx(1.5, abs=1e-5)
+    with pytest.raises(ValueError, match="overlaps"):
+        place(env, [[0.2, 0.0, 0.0], *far], [[-2.0, 5.0]])
+    many = navrl.make_env(
+        "mixed",
+        num_envs=64,
+        seed=0,
+        obstacles=[{"x": 0.0, "y": 0.0, "half_x": 2.0, "half_y": 2.0, "angle": 0.3}],
+    )
+    contacts = many.world.contacts(many.reset()["state", "pose"], many.reset()["state", "half_size"])
+    assert not contacts.static.any()
+
+
+def test_obstacle_outside_arena_rejected():
+    with pytest.raises(ConfigError, match=r"env.arena.obstacles\[0\].x=30.0"):
+        navrl.config.apply_overrides(GameConfig(), {"obstacles": [{"x": 30.0}]})
