@@ -2,7 +2,8 @@
 
 Times ``env.step_and_maybe_reset`` (the collector's path: physics, LIDAR, rewards, partial resets
 and torchrl's tensordict plumbing) for the adversarial game (1 LIDAR robot + 3 adversaries, mixed
-paradigms, tau=1) and the 6-robot swap (6 LIDAR robots), and the LIDAR call alone.
+paradigms, tau=1) and the 6-robot swap (6 LIDAR robots), and the step kernel alone (physics,
+collisions, LIDAR, rewards; no torchrl plumbing, no resets).
 
     python benchmarks/sim_throughput.py                      # full table, writes results JSON
     python benchmarks/sim_throughput.py --batches 64 1024 --modes eager
@@ -43,23 +44,33 @@ def time_env(scenario: str, num_envs: int, compiled: bool, seconds: float) -> di
         td = step(td)
         n += 1
     elapsed = time.perf_counter() - start
-    # LIDAR alone, same state.
-    pose, half = env._pose, env._half
-    k = env.n_navigators
-    for _ in range(2):
-        env.world.scan(pose, half, k)
+    # The step kernel alone (physics, collisions, LIDAR, rewards), without torchrl or resets.
+    args = (
+        env._pose,
+        env._half,
+        env._goal,
+        env._goal_dist,
+        env._adv_dist,
+        env._active,
+        env._scans,
+        env._tau_active,
+        env.paradigm == 1,
+        env._steps,
+    )
+    cmds = [td[g, "action"] for g in specs] + ([None] if len(specs) == 1 else [])
+    noise = env._noise(num_envs) if env.n_adversaries else None
     m, start = 0, time.perf_counter()
     while time.perf_counter() - start < seconds / 3 or m < 5:
-        env.world.scan(pose, half, k)
+        env._advance(*args, *cmds, noise)
         m += 1
-    lidar_ms = (time.perf_counter() - start) / m * 1e3
+    kernel_ms = (time.perf_counter() - start) / m * 1e3
     return {
         "scenario": scenario,
         "num_envs": num_envs,
         "mode": "compiled" if compiled else "eager",
         "env_steps_per_s": num_envs * n / elapsed,
         "step_ms": elapsed / n * 1e3,
-        "lidar_ms": lidar_ms,
+        "kernel_ms": kernel_ms,
         "warmup_s": warmup,
         "timed_steps": n,
     }
@@ -75,7 +86,7 @@ def main() -> None:
     parser.add_argument("--out", default="benchmarks/results/sim_throughput.json")
     args = parser.parse_args()
     rows = []
-    header = f"{'scenario':<12} {'envs':>5} {'mode':<9} {'env-steps/s':>12} {'step ms':>9} {'lidar ms':>9}"
+    header = f"{'scenario':<12} {'envs':>5} {'mode':<9} {'env-steps/s':>12} {'step ms':>9} {'kernel ms':>9}"
     print(header)
     print("-" * len(header))
     for name in args.scenarios:
@@ -86,7 +97,7 @@ def main() -> None:
                 rows.append(r)
                 print(
                     f"{name:<12} {b:>5} {mode:<9} {r['env_steps_per_s']:>12,.0f} "
-                    f"{r['step_ms']:>9.2f} {r['lidar_ms']:>9.2f}",
+                    f"{r['step_ms']:>9.2f} {r['kernel_ms']:>9.2f}",
                     flush=True,
                 )
     meta = {

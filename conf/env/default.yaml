@@ -6,6 +6,7 @@ defaults:
 dt: 0.1            # control step, s
 max_steps: 200     # time limit per episode in training (truncation), steps
 check_actions: true
+compile: false     # torch.compile the whole step (see benchmarks/sim_throughput.py)
 arena:
   size: 20.0       # side of the walled square arena centred at the origin, m
   obstacles: []    # list of {x, y, half_x, half_y, angle}
@@ -19,7 +20,6 @@ lidar:
   n_beams: 360
   max_range: 3.5
   n_frames: 3
-  compile: false
 aggressiveness:    # [value at tau=0, value at tau=1], linear in between
   max_speed: [0.0, 1.5]
   side: [0.1, 0.4]

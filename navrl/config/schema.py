@@ -56,8 +56,6 @@ class LidarConfig:
     n_beams: int = 360
     max_range: float = 3.5
     n_frames: int = 3
-    # Measured in benchmarks/sim_throughput.py: compiled LIDAR is faster at large batches.
-    compile: bool = False
 
 
 @dataclass
@@ -97,6 +95,8 @@ class EnvConfig:
     rewards: RewardConfig = field(default_factory=RewardConfig)
     # Raise on NaN actions (one host sync per step; switch off for maximum GPU throughput).
     check_actions: bool = True
+    # torch.compile the step (physics + LIDAR + rewards); see benchmarks/sim_throughput.py.
+    compile: bool = False
 
 
 @dataclass

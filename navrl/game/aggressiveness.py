@@ -24,9 +24,12 @@ class Capabilities:
         return self.rho2.rsqrt()
 
 
-def aggressiveness(tau: Tensor, cfg: AggressivenessConfig) -> Capabilities:
-    """Linear maps tau ``[*B]`` -> capabilities ``[*B]`` between the configured endpoints."""
-    if torch.any((tau < 0) | (tau > 1)):
+def aggressiveness(tau: Tensor, cfg: AggressivenessConfig, check: bool = True) -> Capabilities:
+    """Linear maps tau ``[*B]`` -> capabilities ``[*B]`` between the configured endpoints.
+
+    ``check=False`` skips the range check (a host sync) where tau was validated on entry.
+    """
+    if check and torch.any((tau < 0) | (tau > 1)):
         raise ValueError(f"tau must lie in [0, 1], got min {tau.min():.3g}, max {tau.max():.3g}")
 
     def lerp(pair: list[float]) -> Tensor:

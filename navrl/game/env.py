@@ -9,10 +9,10 @@ from torchrl.envs import EnvBase
 
 from navrl.config.schema import PARADIGMS, GameConfig, validate
 from navrl.game.aggressiveness import aggressiveness
-from navrl.game.observations import adversary_observation, goal_polar
-from navrl.game.rewards import adversary_reward_terms, navigator_reward_terms
+from navrl.game.dynamics import GameDynamics
+from navrl.game.observations import goal_polar
 from navrl.game.specs import make_specs
-from navrl.sim import Arena, Obstacles, World, clip_commands, unicycle_step
+from navrl.sim import Arena, Obstacles, World
 from navrl.sim.layouts import (
     BLOCKING,
     AdversarialLayout,
@@ -124,20 +124,11 @@ class NavigationGame(EnvBase):
         else:
             obstacles = Obstacles.empty(device=device)
         self.world = World(
-            Arena(ec.arena.size / 2, obstacles),
-            ec.lidar.n_beams,
-            ec.lidar.max_range,
-            compile_lidar=ec.lidar.compile,
-            device=device,
+            Arena(ec.arena.size / 2, obstacles), ec.lidar.n_beams, ec.lidar.max_range, device=device
         )
-        lim = ec.limits
-        k, m = self.n_navigators, self.n_adversaries
-        self._nav_low = torch.tensor([lim.navigator_v_min, -lim.navigator_omega_max], device=device)
-        self._nav_high = torch.tensor([lim.navigator_v_max, lim.navigator_omega_max], device=device)
-        n = self.n_agents
-        idx = torch.arange(n, device=device).expand(m, n)
-        keep = idx != (k + torch.arange(m, device=device))[:, None]
-        self._adv_others = idx[keep].reshape(m, n - 1)
+        self.dynamics = GameDynamics(ec, self.world, self.n_navigators, self.n_adversaries)
+        # The whole step (physics, LIDAR, rewards) compiles into a few fused kernels.
+        self._advance = torch.compile(self.dynamics, dynamic=False) if ec.compile else self.dynamics
 
     def to(self, device) -> NavigationGame:
         """Moves the env, its state and its static geometry; the RNG is re-seeded on the device."""
@@ -254,96 +245,95 @@ class NavigationGame(EnvBase):
     def _reset_rows(self, rows: Tensor, tensordict: TensorDictBase | None) -> None:
         k = self.n_navigators
         tau = self.tau[rows]
-        self._tau_active[rows] = tau
+        # State tensors are replaced, never written in place: outputs then share them safely.
+        put = self._put_rows
+        put("_tau_active", rows, tau)
         half = self._sizes(tau)
         placed = self._explicit_placement(tensordict, rows, half) if tensordict is not None else None
         if placed is None:
             pose, goal = self._sample_layout(rows, half)
         else:
             pose, goal, half = placed
-        self._pose[rows] = pose
-        self._goal[rows] = goal
-        self._half[rows] = half
-        self._velocity[rows] = 0.0
-        self._active[rows] = True
-        self._steps[rows] = 0
+        put("_pose", rows, pose)
+        put("_goal", rows, goal)
+        put("_half", rows, half)
+        put("_velocity", rows, torch.zeros_like(pose[..., :2]))
+        put("_active", rows, torch.ones_like(half, dtype=torch.bool))
+        put("_steps", rows, torch.zeros_like(rows))
         self._goal_dist[rows] = torch.linalg.vector_norm(pose[:, :k, :2] - goal, dim=-1)
-        # Few rows: the eager LIDAR avoids a recompilation for every new row count.
-        scan = self.world.scan(pose, half, k, compiled=False)
-        self._scans[rows] = scan.unsqueeze(-2).expand(-1, -1, self._scans.shape[-2], -1)
+        # Eager on purpose: the row count changes at every partial reset.
+        scan = self.world.scan(pose, half, k)
+        put("_scans", rows, scan.unsqueeze(-2).expand(-1, -1, self._scans.shape[-2], -1))
         if self.adversarial:
             self._adv_dist[rows] = torch.linalg.vector_norm(pose[:, k:, :2] - pose[:, :1, :2], dim=-1)
-            agents, goal_seen = self._adversary_view(pose, goal, tau)
-            self._adv_obs_agents[rows] = agents
-            self._adv_obs_goal[rows] = goal_seen
+            agents, goal_seen = self.dynamics.adversary_view(pose, goal, tau, self._noise(rows.numel()))
+            put("_adv_obs_agents", rows, agents)
+            put("_adv_obs_goal", rows, goal_seen)
 
-    def _adversary_view(self, pose: Tensor, goal: Tensor, tau: Tensor) -> tuple[Tensor, Tensor]:
-        std = aggressiveness(tau, self.cfg.env.aggressiveness).noise_std
-        return adversary_observation(pose, goal[:, 0], self.n_navigators, self._adv_others, std, self.rng)
+    def _put_rows(self, name: str, rows: Tensor, values: Tensor) -> None:
+        setattr(self, name, getattr(self, name).index_put((rows,), values.to(getattr(self, name).dtype)))
 
     # -- step ----------------------------------------------------------------------------
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        k, m = self.n_navigators, self.n_adversaries
-        ec = self.cfg.env
+        m = self.n_adversaries
         nav_cmd = tensordict.get((NAV, "action"))
-        commands = [nav_cmd]
-        if m:
-            commands.append(tensordict.get((ADV, "action")))
-        if ec.check_actions:
-            for group, cmd in zip((NAV, ADV), commands):
-                if torch.isnan(cmd).any():
+        adv_cmd = tensordict.get((ADV, "action")) if m else None
+        if self.cfg.env.check_actions:
+            for group, cmd in ((NAV, nav_cmd), (ADV, adv_cmd)):
+                if cmd is not None and torch.isnan(cmd).any():
                     raise ValueError(f"NaN in the {group} action")
-        active = self._active[:, :k]
-        nav_vel = clip_commands(nav_cmd.to(self._pose.dtype), self._nav_low, self._nav_high)
-        nav_vel = nav_vel * active[..., None]
-        velocity = nav_vel
-        if m:
-            v_max = aggressiveness(self._tau_active, ec.aggressiveness).max_speed
-            w = ec.limits.adversary_omega_max
-            high = torch.stack((v_max, torch.full_like(v_max, w)), -1)[:, None]
-            low = torch.tensor([0.0, -w], device=self.device)
-            velocity = torch.cat((nav_vel, clip_commands(commands[1], low, high)), dim=1)
-        pose = unicycle_step(self._pose, velocity, ec.dt)
-        contacts = self.world.contacts(pose, self._half)
-        nav_collided = (contacts.agents[:, :k].any(-1) | contacts.static[:, :k]) & active
-        goal_dist = torch.linalg.vector_norm(pose[:, :k, :2] - self._goal, dim=-1)
-        nav_terms = navigator_reward_terms(
-            self._goal_dist, goal_dist, nav_collided, nav_vel[..., 1], ec.rewards
+        out = self._advance(
+            self._pose,
+            self._half,
+            self._goal,
+            self._goal_dist,
+            self._adv_dist,
+            self._active,
+            self._scans,
+            self._tau_active,
+            self.paradigm == BLOCKING,
+            self._steps,
+            nav_cmd,
+            adv_cmd,
+            self._noise(self.batch_size[0]) if m else None,
         )
-        nav_terms = {name: t * active for name, t in nav_terms.items()}
-        arrived = (goal_dist < ec.rewards.goal_radius) & active
-        adv_terms = None
+        self._pose, self._velocity, self._active = out["pose"], out["velocity"], out["active"]
+        self._goal_dist, self._adv_dist, self._steps = out["goal_dist"], out["adv_dist"], out["steps"]
+        self._scans = out["scans"]
         if m:
-            adv_dist = torch.linalg.vector_norm(pose[:, k:, :2] - pose[:, :1, :2], dim=-1)
-            progress = (self._goal_dist - goal_dist)[:, :1]
-            adv_terms = adversary_reward_terms(
-                self._adv_dist,
-                adv_dist,
-                contacts.agents[:, k:, 0],
-                progress,
-                (self.paradigm == BLOCKING)[:, None],
-                ec.rewards,
-            )
-            adv_crash = contacts.agents[:, k:, k:].flatten(1).any(-1) | contacts.static[:, k:].any(-1)
-            terminated = nav_collided[:, 0] | arrived[:, 0] | adv_crash
-            self._adv_dist.copy_(adv_dist)
-        else:
-            still = active & ~(arrived | nav_collided)
-            self._active[:, :k] = still
-            terminated = ~still.any(-1)
-        self._steps += 1
-        truncated = (self._steps >= ec.max_steps) & ~terminated
-        self._pose.copy_(pose)
-        self._velocity.copy_(velocity)
-        self._goal_dist.copy_(goal_dist)
-        scan = self.world.scan(pose, self._half, k)
-        self._scans.copy_(torch.cat((self._scans[:, :, 1:], scan.unsqueeze(-2)), dim=-2))
-        if m:
-            agents, goal_seen = self._adversary_view(pose, self._goal, self._tau_active)
-            self._adv_obs_agents.copy_(agents)
-            self._adv_obs_goal.copy_(goal_seen)
-        nav_info = dict(nav_terms, arrived=arrived, collided=nav_collided)
-        return self._output(terminated, truncated, nav_info, adv_terms)
+            self._adv_obs_agents, self._adv_obs_goal = out["adv_agents"], out["adv_goal"]
+        return self._output(out["terminated"], out["truncated"], out["nav_info"], out.get("adv_info"))
+
+    def _step_and_maybe_reset(self, tensordict: TensorDictBase) -> tuple[TensorDictBase, TensorDictBase]:
+        """Steps, then resets the rows that ended, without torchrl's generic key-by-key merge.
+
+        The env's own state already holds every row (the reset rows fresh, the others as stepped),
+        so the next root is the step_mdp of the step with this state written over it. Same result
+        as :meth:`EnvBase.step_and_maybe_reset` (a test compares both), a few ms faster per step.
+        """
+        tensordict = self.step(tensordict)
+        root = self._step_mdp(tensordict)
+        done = tensordict.get(("next", "done")).squeeze(-1)
+        rows = done.nonzero().squeeze(-1)
+        if rows.numel():
+            self._reset_rows(rows, None)
+            zeros = torch.zeros_like(done)
+            fresh = self._output(zeros, zeros, None, None)
+            # Infos and actions carried over keep their values in the rows that go on and are zeroed
+            # in the reset rows, exactly as torchrl's generic merge (pad=0) leaves them.
+            for group in self.group_map:
+                info = root.get((group, "info"))
+                fresh.set((group, "info"), info.apply(lambda x: x.masked_fill(done[:, None, None], 0)))
+                action = root.get((group, "action"), None)
+                if action is not None:
+                    fresh.set((group, "action"), action.masked_fill(done[:, None, None], 0))
+            root.update(fresh)
+        return tensordict, root
+
+    def _noise(self, rows: int) -> Tensor:
+        """Standard normal draws for the adversaries' view of ``rows`` rows, from the env's RNG."""
+        shape = (rows, self.n_adversaries, self.n_agents + 1, 2)
+        return torch.randn(shape, generator=self.rng, dtype=self._pose.dtype, device=self.device)
 
     # -- output --------------------------------------------------------------------------
     def _output(
@@ -391,26 +381,26 @@ class NavigationGame(EnvBase):
         k = self.n_navigators
         if group == NAV:
             return {
-                "lidar": self._scans.clone(),
-                "velocity": self._velocity[:, :k].clone(),
+                "lidar": self._scans,
+                "velocity": self._velocity[:, :k],
                 "goal_polar": goal_polar(self._pose[:, :k], self._goal),
             }
         return {
-            "agents": self._adv_obs_agents.clone(),
-            "goal": self._adv_obs_goal.clone(),
-            "velocity": self._velocity[:, k:].clone(),
+            "agents": self._adv_obs_agents,
+            "goal": self._adv_obs_goal,
+            "velocity": self._velocity[:, k:],
         }
 
     def _state(self) -> dict[str, Tensor]:
         return {
-            "pose": self._pose.clone(),
-            "velocity": self._velocity.clone(),
-            "half_size": self._half.clone(),
-            "goal": self._goal.clone(),
-            "tau": self._tau_active[:, None].clone(),
-            "paradigm": self.paradigm[:, None].clone(),
-            "active": self._active.clone(),
-            "step_count": self._steps[:, None].clone(),
+            "pose": self._pose,
+            "velocity": self._velocity,
+            "half_size": self._half,
+            "goal": self._goal,
+            "tau": self._tau_active[:, None],
+            "paradigm": self.paradigm[:, None],
+            "active": self._active,
+            "step_count": self._steps[:, None],
         }
 
     @property

@@ -20,21 +20,21 @@ def adversary_observation(
     n_navigators: int,
     others: Tensor,
     noise_std: Tensor,
-    generator: torch.Generator,
+    noise: Tensor,
 ) -> tuple[Tensor, Tensor]:
     """Noisy positions seen by each adversary, in its own frame.
 
     pose ``[B, N, 3]`` (adversaries after the K navigators), protagonist_goal ``[B, 2]``, others
-    ``[M, N-1]`` (for adversary m, every agent index but its own), noise_std ``[B]`` (m).
-    Returns agents ``[B, M, N-1, 2]`` and goal ``[B, M, 2]``; each coordinate gets independent
-    N(0, std^2) noise every call (isotropic, so adding it in the local frame is equivalent).
+    ``[M, N-1]`` (for adversary m, every agent index but its own), noise_std ``[B]`` (m), noise
+    ``[B, M, N+1, 2]`` standard normal draws. Returns agents ``[B, M, N-1, 2]`` and goal ``[B, M, 2]``;
+    each coordinate gets independent N(0, std^2) noise (isotropic, so adding it in the local frame
+    is equivalent to adding it in the world frame).
     """
     b, n, _ = pose.shape
     m = others.shape[0]
     points = torch.cat((pose[..., :2], protagonist_goal[:, None]), dim=1)  # [B, N+1, 2]
     adv_pose = pose[:, n_navigators:]
     local = to_local_frame(points[:, None].expand(b, m, n + 1, 2), adv_pose)  # [B, M, N+1, 2]
-    noise = torch.randn(local.shape, generator=generator, dtype=local.dtype, device=local.device)
     local = local + noise * noise_std[:, None, None, None]
     rows = torch.arange(m, device=pose.device)[:, None]
     return local[:, rows, others], local[:, :, n]

@@ -111,25 +111,38 @@ def placement_violations(
 
 
 def resample_until_valid(
-    sample: Callable[[], tuple[Tensor, Tensor]],
-    violations: Callable[[Tensor, Tensor], Tensor],
+    sample: Callable[[Tensor], tuple[Tensor, Tensor]],
+    violations: Callable[[Tensor, Tensor, Tensor], Tensor],
     mask: Tensor,
-    max_tries: int = 200,
+    candidates: int = 4,
+    max_rounds: int = 50,
 ) -> tuple[Tensor, Tensor]:
-    """Draws ``(pose, goal)`` and redraws the masked rows ``[B]`` that break a rule, up to max_tries."""
-    pose, goal = sample()
-    bad = violations(pose, goal) & mask
-    for _ in range(max_tries):
-        if not bool(bad.any()):
+    """Draws ``(pose, goal)`` for every row ``[B]``, then redraws the masked rows that break a rule.
+
+    ``sample(idx)`` draws for rows ``idx [n]``; ``violations(pose, goal, idx)`` flags bad draws ``[n]``.
+    Each redraw round tries ``candidates`` draws per pending row at once and keeps the first good one,
+    so a few rounds suffice even when a single draw often fails. Unmasked rows keep the first draw.
+    """
+    rows = torch.arange(mask.shape[0], device=mask.device)
+    pose, goal = sample(rows)
+    pending = rows[violations(pose, goal, rows) & mask]
+    for _ in range(max_rounds):
+        if pending.numel() == 0:
             return pose, goal
-        new_pose, new_goal = sample()
-        pose = torch.where(bad[:, None, None], new_pose, pose)
-        goal = torch.where(bad[:, None, None], new_goal, goal)
-        bad = violations(pose, goal) & mask
-    if bool(bad.any()):
+        p = pending.numel()
+        idx = pending.repeat(candidates)  # candidate c of pending row i sits at c * p + i
+        new_pose, new_goal = sample(idx)
+        ok = ~violations(new_pose, new_goal, idx).view(candidates, p)
+        found = ok.any(0)
+        pick = ok.to(torch.int8).argmax(0) * p + torch.arange(p, device=mask.device)
+        pose = pose.index_put((pending[found],), new_pose[pick[found]])
+        goal = goal.index_put((pending[found],), new_goal[pick[found]])
+        pending = pending[~found]
+    if pending.numel():
         raise LayoutError(
-            f"could not place agents without overlap in {int(bad.sum())} rows after {max_tries} "
-            "tries: reduce scenario.min_spacing or the agent sizes, or enlarge env.arena.size"
+            f"could not place agents without overlap in {pending.numel()} rows after "
+            f"{max_rounds} x {candidates} tries: reduce scenario.min_spacing or the agent sizes, "
+            "or enlarge env.arena.size"
         )
     return pose, goal
 
@@ -164,13 +177,14 @@ def sample_adversarial(
     the path at ``cross_fraction`` of the way, so the goal lies behind them. Adversaries face the
     protagonist; the protagonist's heading is uniform. Returns pose ``[B, 1+M, 3]``, goal ``[B, 1, 2]``.
     """
-    b, n = half_size.shape
+    n = half_size.shape[1]
     m = n - 1
     like = half_size
     room = arena.half - params.wall_margin
     spread_idx = torch.arange(m, dtype=like.dtype, device=like.device)
 
-    def sample() -> tuple[Tensor, Tensor]:
+    def sample(idx: Tensor) -> tuple[Tensor, Tensor]:
+        b = idx.shape[0]
         start = _uniform(gen, (b, 2), -room, room, like)
         heading = _uniform(gen, (b,), -math.pi, math.pi, like)
         dist = _uniform(gen, (b,), *params.goal_distance, like)
@@ -198,7 +212,7 @@ def sample_adversarial(
         lateral = params.cross_spread * (offsets + jitter)
         along = dist[:, None] * params.cross_fraction + _uniform(gen, (b, m), -0.25, 0.25, like)
         cross = start[:, None] + along[..., None] * path_dir[:, None] + lateral[..., None] * normal[:, None]
-        p = paradigm[:, None, None]
+        p = paradigm[idx, None, None]
         adv = torch.where(p == CHASING, chase, torch.where(p == BLOCKING, block, cross))
         adv_heading = _facing(adv, start[:, None])
         pose = torch.cat(
@@ -210,8 +224,8 @@ def sample_adversarial(
         )
         return pose, goal[:, None]
 
-    def violations(pose: Tensor, goal: Tensor) -> Tensor:
-        return placement_violations(pose, half_size, goal, arena, params.min_spacing, params.wall_margin)
+    def violations(pose: Tensor, goal: Tensor, idx: Tensor) -> Tensor:
+        return placement_violations(pose, half_size[idx], goal, arena, params.min_spacing, params.wall_margin)
 
     return resample_until_valid(sample, violations, mask)
 
@@ -248,11 +262,12 @@ def sample_random(
 ) -> tuple[Tensor, Tensor]:
     """N robots with uniform starts and headings, each goal ``goal_distance`` m from its start;
     starts and goals are each ``min_spacing`` apart. -> pose ``[B, N, 3]``, goal ``[B, N, 2]``."""
-    b, n = half_size.shape
+    n = half_size.shape[1]
     like = half_size
     room = arena.half - wall_margin
 
-    def sample() -> tuple[Tensor, Tensor]:
+    def sample(idx: Tensor) -> tuple[Tensor, Tensor]:
+        b = idx.shape[0]
         start = _uniform(gen, (b, n, 2), -room, room, like)
         heading = _uniform(gen, (b, n, 1), -math.pi, math.pi, like)
         dist = _uniform(gen, (b, n, 1), *goal_distance, like)
@@ -260,9 +275,10 @@ def sample_random(
         goal = start + dist * torch.stack((torch.cos(bearing), torch.sin(bearing)), -1)
         return torch.cat((start, heading), -1), goal
 
-    def violations(pose: Tensor, goal: Tensor) -> Tensor:
-        bad = placement_violations(pose, half_size, goal, arena, min_spacing, wall_margin)
+    def violations(pose: Tensor, goal: Tensor, idx: Tensor) -> Tensor:
+        half = half_size[idx]
+        bad = placement_violations(pose, half, goal, arena, min_spacing, wall_margin)
         gd = torch.cdist(goal, goal) + torch.eye(n, dtype=like.dtype, device=like.device) * 1e9
-        return bad | (gd < min_spacing + 2 * half_size.amax(-1)[:, None, None]).flatten(1).any(-1)
+        return bad | (gd < min_spacing + 2 * half.amax(-1)[:, None, None]).flatten(1).any(-1)
 
     return resample_until_valid(sample, violations, mask)

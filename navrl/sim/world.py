@@ -9,7 +9,7 @@ from torch import Tensor
 
 from navrl.sim.geometry import boxes_outside_arena, boxes_overlap, square_half
 from navrl.sim.layouts import Arena
-from navrl.sim.lidar import beam_angles, lidar_scan, make_lidar
+from navrl.sim.lidar import beam_angles, lidar_scan
 
 
 @dataclass(frozen=True)
@@ -29,7 +29,6 @@ class World:
         arena: Arena,
         n_beams: int,
         max_range: float,
-        compile_lidar: bool = False,
         dtype: torch.dtype = torch.float32,
         device: torch.device | str = "cpu",
     ) -> None:
@@ -37,7 +36,6 @@ class World:
         self.max_range = float(max_range)
         angles = beam_angles(n_beams, dtype=dtype, device=device)
         self.beam_cos, self.beam_sin = torch.cos(angles), torch.sin(angles)
-        self._lidar = make_lidar(compile_lidar)
 
     def contacts(self, pose: Tensor, half_size: Tensor) -> Contacts:
         """Collisions of square agents: pose ``[*B, N, 3]``, half_size ``[*B, N]`` (m)."""
@@ -59,11 +57,10 @@ class World:
             ).any(-1)
         return Contacts(pair, static)
 
-    def scan(self, pose: Tensor, half_size: Tensor, n_sensors: int, compiled: bool = True) -> Tensor:
+    def scan(self, pose: Tensor, half_size: Tensor, n_sensors: int) -> Tensor:
         """LIDAR of the first ``n_sensors`` agents: pose ``[*B, N, 3]`` -> ``[*B, K, n_beams]`` (m).
 
         Each sensor sees every other agent's square, the walls and the obstacles, not itself.
-        ``compiled=False`` forces the eager kernel (for odd batch sizes such as partial resets).
         """
         n = pose.shape[-2]
         batch = pose.shape[:-2]
@@ -77,8 +74,7 @@ class World:
             center = torch.cat((center, obs.center.expand(*shape, 2)), -2)
             angle = torch.cat((angle, obs.angle.expand(*shape)), -1)
             half = torch.cat((half, obs.half.expand(*shape, 2)), -2)
-        lidar = self._lidar if compiled else lidar_scan
-        return lidar(
+        return lidar_scan(
             pose[..., :n_sensors, :],
             center,
             angle,

@@ -217,3 +217,68 @@ def test_env_moves_to_device_and_keeps_stepping():
         env = env.to("cuda")
         out = env.rollout(5)
         assert out["next", "navigator", "observation", "lidar"].is_cuda
+
+
+def test_rollout_keeps_terminal_observations_and_starts_fresh_after_reset():
+    env = navrl.make_env("chasing", num_envs=16, seed=0, tau=1.0)
+    torch.manual_seed(0)
+    ro = env.rollout(40, break_when_any_done=False)
+    done = ro["next", "done"].squeeze(-1)  # [B, T]
+    assert done[:, :-1].any(), "tau=1 random adversaries should end some episodes"
+    nxt_pose, pose = ro["next", "state", "pose"], ro["state", "pose"]
+    steps_next, steps = ro["next", "state", "step_count"], ro["state", "step_count"]
+    b, t = torch.nonzero(done[:, :-1], as_tuple=True)
+    # After a done step the next root state is a fresh episode ...
+    assert (steps[b, t + 1] == 0).all()
+    # ... while the stored "next" of the done step is the terminal state, not the reset one.
+    assert (steps_next[b, t] >= 1).all()
+    assert not torch.equal(nxt_pose[b, t], pose[b, t + 1])
+    # Where not done, next state at t is the state at t+1.
+    keep_b, keep_t = torch.nonzero(~done[:, :-1], as_tuple=True)
+    assert torch.equal(nxt_pose[keep_b, keep_t], pose[keep_b, keep_t + 1])
+    lidar_next = ro["next", "navigator", "observation", "lidar"]
+    lidar = ro["navigator", "observation", "lidar"]
+    assert torch.equal(lidar_next[keep_b, keep_t], lidar[keep_b, keep_t + 1])
+
+
+def test_compiled_step_matches_eager_step():
+    def roll(compiled):
+        env = navrl.make_env("mixed", num_envs=8, seed=5, tau=0.8, compile=compiled)
+        torch.manual_seed(0)
+        return env.rollout(12, break_when_any_done=False)
+
+    eager, compiled = roll(False), roll(True)
+    for key in [
+        ("next", "state", "pose"),
+        ("next", "navigator", "observation", "lidar"),
+        ("next", "navigator", "reward"),
+        ("next", "adversary", "reward"),
+        ("next", "adversary", "observation", "agents"),
+        ("next", "done"),
+    ]:
+        torch.testing.assert_close(compiled[key], eager[key], atol=1e-4, rtol=1e-4)
+
+
+def test_fast_step_and_maybe_reset_equals_torchrl_generic_path():
+    from torchrl.envs import EnvBase
+
+    def run(fast):
+        env = navrl.make_env("mixed", num_envs=16, seed=2, tau=1.0)
+        gen = torch.Generator().manual_seed(0)
+        td, frames = env.reset(), []
+        for _ in range(25):
+            for g in env.group_map:
+                shape = env.full_action_spec[g, "action"].shape
+                td[g, "action"] = torch.rand(shape, generator=gen) * 2 - 0.5
+            stepped, td = env.step_and_maybe_reset(td) if fast else EnvBase._step_and_maybe_reset(env, td)
+            frames.append((stepped.clone(), td.clone()))
+        return frames
+
+    fast, generic = run(True), run(False)
+    assert any(s["next", "done"].any() for s, _ in fast), "some rows must have been reset"
+    for (fs, fr), (gs, gr) in zip(fast, generic):
+        assert set(fr.keys(True, True)) == set(gr.keys(True, True))
+        for key in gr.keys(True, True):
+            assert torch.equal(fr[key], gr[key]), key
+        for key in gs.keys(True, True):
+            assert torch.equal(fs[key], gs[key]), key

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -326,11 +325,19 @@ def test_vectorised_scan_matches_shapely_with_obstacles():
 def test_compiled_lidar_matches_eager():
     gen = torch.Generator().manual_seed(2)
     pose, half = random_agents(gen, 4, 3, 2.5, torch.float32)
-    eager = world(arena_half=3.0, n_beams=32)
-    start = time.perf_counter()
-    compiled = world(arena_half=3.0, n_beams=32, compile_lidar=True)
-    assert compiled._lidar is not lidar_scan
+    w = world(arena_half=3.0, n_beams=32)
     assert make_lidar(False) is lidar_scan
-    got = compiled.scan(pose, half, 3)
-    print(f"compile + first call: {time.perf_counter() - start:.1f} s")
-    torch.testing.assert_close(got, eager.scan(pose, half, 3), atol=1e-5, rtol=1e-5)
+    compiled = make_lidar(True)
+    others = torch.tensor([[1, 2], [0, 2], [0, 1]])
+    args = (
+        pose,
+        pose[:, others, :2],
+        pose[:, others, 2],
+        half[:, others, None].expand(-1, -1, -1, 2),
+        w.beam_cos,
+        w.beam_sin,
+        3.0,
+        MAX_RANGE,
+    )
+    torch.testing.assert_close(compiled(*args), lidar_scan(*args), atol=1e-5, rtol=1e-5)
+    torch.testing.assert_close(lidar_scan(*args), w.scan(pose, half, 3))
