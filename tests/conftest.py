@@ -8,7 +8,19 @@ import pytest
 import torch
 from tensordict import TensorDict
 
+import navrl
+
 os.environ.setdefault("WANDB_MODE", "offline")
+
+
+def make_env(scenario: str = "mixed", **kwargs):
+    """navrl.make_env with the eager step unless a test asks for ``compile=True``.
+
+    Tests build many small envs of different shapes; compiling each would only cost time (the
+    compiled step is checked against the eager one in its own test).
+    """
+    kwargs.setdefault("compile", False)
+    return navrl.make_env(scenario, **kwargs)
 
 
 def place(env, pose, goal, half_size=None):

@@ -6,7 +6,7 @@ defaults:
 dt: 0.1            # control step, s
 max_steps: 200     # time limit per episode in training (truncation), steps
 check_actions: true
-compile: false     # torch.compile the whole step (see benchmarks/sim_throughput.py)
+compile: true      # torch.compile the whole step (faster at every batch size measured)
 arena:
   size: 20.0       # side of the walled square arena centred at the origin, m
   obstacles: []    # list of {x, y, half_x, half_y, angle}

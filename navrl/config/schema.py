@@ -95,8 +95,9 @@ class EnvConfig:
     rewards: RewardConfig = field(default_factory=RewardConfig)
     # Raise on NaN actions (one host sync per step; switch off for maximum GPU throughput).
     check_actions: bool = True
-    # torch.compile the step (physics + LIDAR + rewards); see benchmarks/sim_throughput.py.
-    compile: bool = False
+    # torch.compile the step (physics + LIDAR + rewards): faster at every batch size measured in
+    # benchmarks/sim_throughput.py (about 4x at 1024 envs); the first step pays the compile time.
+    compile: bool = True
 
 
 @dataclass

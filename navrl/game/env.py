@@ -127,8 +127,9 @@ class NavigationGame(EnvBase):
             Arena(ec.arena.size / 2, obstacles), ec.lidar.n_beams, ec.lidar.max_range, device=device
         )
         self.dynamics = GameDynamics(ec, self.world, self.n_navigators, self.n_adversaries)
-        # The whole step (physics, LIDAR, rewards) compiles into a few fused kernels.
-        self._advance = torch.compile(self.dynamics, dynamic=False) if ec.compile else self.dynamics
+        # The whole step (physics, LIDAR, rewards) compiles into a few fused kernels. Shapes are
+        # static at first; a second batch size makes dynamo compile one shape-generic version.
+        self._advance = torch.compile(self.dynamics) if ec.compile else self.dynamics
 
     def to(self, device) -> NavigationGame:
         """Moves the env, its state and its static geometry; the RNG is re-seeded on the device."""

@@ -8,6 +8,7 @@ import pytest
 
 import navrl
 from navrl.config import CONF_DIR, ConfigError, EnvConfig, GameConfig, load, to_game_config
+from tests.conftest import make_env, place
 
 SCENARIOS = sorted(p.stem for p in (CONF_DIR / "scenario").glob("*.yaml"))
 
@@ -36,7 +37,7 @@ def test_wrong_type_and_unknown_key_in_yaml_overrides():
     with pytest.raises(Exception, match=r"env\.lidar\.n_beams"):
         load("game.yaml", ["env.lidar.n_beams=many"])
     with pytest.raises(ConfigError, match="n_beams"):
-        navrl.make_env("chasing", n_beams="many")
+        make_env("chasing", n_beams="many")
     with pytest.raises(Exception, match="wheels"):
         load("game.yaml", ["env.wheels=4"])
 
@@ -47,19 +48,17 @@ def test_missing_config_file_is_named():
 
 
 def test_obstacles_from_config_are_seen_by_lidar_and_block_spawns():
-    env = navrl.make_env(
+    env = make_env(
         "chasing",
         num_envs=1,
         obstacles=[{"x": 0.0, "y": 0.0, "half_x": 0.5, "half_y": 0.5, "angle": 0.0}],
     )
-    from tests.conftest import place
-
     far = [[-8.0, 8.0, 0.0], [-8.0, -8.0, 0.0], [8.0, -8.0, 0.0]]
     td = place(env, [[-2.0, 0.0, 0.0], *far], [[-2.0, 5.0]])
     assert td["navigator", "observation", "lidar"][0, 0, 0, 0].item() == pytest.approx(1.5, abs=1e-5)
     with pytest.raises(ValueError, match="overlaps"):
         place(env, [[0.2, 0.0, 0.0], *far], [[-2.0, 5.0]])
-    many = navrl.make_env(
+    many = make_env(
         "mixed",
         num_envs=64,
         seed=0,

@@ -6,23 +6,22 @@ import pytest
 import torch
 from torchrl.envs.utils import check_env_specs
 
-import navrl
 from navrl.config import ConfigError
-from tests.conftest import act, place
+from tests.conftest import act, make_env, place
 
 SCENARIOS = ["chasing", "blocking", "crossing", "mixed", "swap6", "circle", "random"]
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_check_env_specs(scenario):
-    env = navrl.make_env(scenario, num_envs=4, seed=1)
+    env = make_env(scenario, num_envs=4, seed=1)
     check_env_specs(env, seed=1)
 
 
 @pytest.mark.parametrize("scenario", ["mixed", "swap6"])
 def test_every_documented_key_has_its_shape(scenario):
     b = 5
-    env = navrl.make_env(scenario, num_envs=b, seed=0)
+    env = make_env(scenario, num_envs=b, seed=0)
     k, m, n = env.n_navigators, env.n_adversaries, env.n_agents
     td = env.rollout(3, break_when_any_done=False)["next"][:, -1]
     expected = {
@@ -62,7 +61,7 @@ def test_every_documented_key_has_its_shape(scenario):
 
 
 def test_lidar_observation_in_range_and_stacked_oldest_first():
-    env = navrl.make_env("chasing", num_envs=4, seed=0, tau=1.0)
+    env = make_env("chasing", num_envs=4, seed=0, tau=1.0)
     td = env.reset()
     lidar0 = td["navigator", "observation", "lidar"]
     assert torch.equal(lidar0[:, :, 0], lidar0[:, :, 2]), "reset fills every frame with the first scan"
@@ -75,7 +74,7 @@ def test_lidar_observation_in_range_and_stacked_oldest_first():
 
 def test_same_seed_same_rollout_different_seed_differs():
     def roll(seed):
-        env = navrl.make_env("mixed", num_envs=6, seed=seed, tau=0.7)
+        env = make_env("mixed", num_envs=6, seed=seed, tau=0.7)
         torch.manual_seed(123)  # the random policy draws from the global RNG
         return env.rollout(30, break_when_any_done=False)
 
@@ -86,7 +85,7 @@ def test_same_seed_same_rollout_different_seed_differs():
 
 
 def test_set_seed_reproduces_layouts():
-    env = navrl.make_env("random", num_envs=8, seed=0)
+    env = make_env("random", num_envs=8, seed=0)
     env.set_seed(11)
     first = env.reset()["state", "pose"]
     env.set_seed(11)
@@ -95,7 +94,7 @@ def test_set_seed_reproduces_layouts():
 
 def test_partial_reset_leaves_other_rows_untouched():
     def pair():
-        env = navrl.make_env("mixed", num_envs=6, seed=0, tau=0.5)
+        env = make_env("mixed", num_envs=6, seed=0, tau=0.5)
         return env, act(env, env.reset(), [0.5, 0.3], [0.5, 0.2])
 
     (env, nxt), (twin, twin_nxt) = pair(), pair()
@@ -117,7 +116,7 @@ def test_partial_reset_leaves_other_rows_untouched():
 
 
 def test_mixed_batch_holds_all_paradigms_with_their_layouts():
-    env = navrl.make_env("mixed", num_envs=30, seed=0)
+    env = make_env("mixed", num_envs=30, seed=0)
     td = env.reset()
     para = td["state", "paradigm"].squeeze(-1)
     assert set(para.tolist()) == {0, 1, 2}
@@ -129,7 +128,7 @@ def test_mixed_batch_holds_all_paradigms_with_their_layouts():
 
 
 def test_tau_changes_take_effect_at_next_reset_only():
-    env = navrl.make_env("chasing", num_envs=4, seed=0, tau=0.0)
+    env = make_env("chasing", num_envs=4, seed=0, tau=0.0)
     td = env.reset()
     assert torch.allclose(td["state", "half_size"][:, 1:], torch.tensor(0.05))
     env.set_tau(torch.tensor([1.0, 0.0, 0.5, 1.0]))
@@ -146,15 +145,15 @@ def test_tau_changes_take_effect_at_next_reset_only():
 
 
 def test_bad_tau_rejected():
-    env = navrl.make_env("chasing", num_envs=2)
+    env = make_env("chasing", num_envs=2)
     with pytest.raises(ValueError, match=r"tau must lie in \[0, 1\]"):
         env.set_tau(1.5)
     with pytest.raises(ConfigError, match=r"scenario.tau=-0.1.*\[0.0, 1.0\]"):
-        navrl.make_env("chasing", num_envs=2, tau=-0.1)
+        make_env("chasing", num_envs=2, tau=-0.1)
 
 
 def test_nan_action_raises_and_out_of_box_is_clipped(far_adversaries):
-    env = navrl.make_env("chasing", num_envs=1, seed=0, tau=0.4)
+    env = make_env("chasing", num_envs=1, seed=0, tau=0.4)
     td = place(env, [[0.0, 0.0, 0.0], *far_adversaries], [[5.0, 0.0]])
     with pytest.raises(ValueError, match="NaN in the navigator action"):
         act(env, td, [float("nan"), 0.0])
@@ -164,7 +163,7 @@ def test_nan_action_raises_and_out_of_box_is_clipped(far_adversaries):
 
 
 def test_explicit_placement_starts_exactly_there_and_rejects_overlap(far_adversaries):
-    env = navrl.make_env("chasing", num_envs=2, seed=0)
+    env = make_env("chasing", num_envs=2, seed=0)
     pose = [[1.0, 2.0, 0.3], *far_adversaries]
     td = place(env, pose, [[4.0, 2.0]], half_size=[0.1, 0.2, 0.2, 0.2])
     assert torch.allclose(td["state", "pose"][0], torch.tensor(pose))
@@ -194,23 +193,23 @@ def test_explicit_placement_starts_exactly_there_and_rejects_overlap(far_adversa
 )
 def test_invalid_config_names_key_and_range(key, value, message):
     with pytest.raises(ConfigError, match=message):
-        navrl.make_env("chasing", **({"num_envs": 2} | {key: value}))
+        make_env("chasing", **({"num_envs": 2} | {key: value}))
 
 
 def test_unknown_and_ambiguous_override_keys():
     from navrl.config import _resolve_key
 
     with pytest.raises(ConfigError, match="unknown config key 'n_beamz'"):
-        navrl.make_env("chasing", n_beamz=3)
+        make_env("chasing", n_beamz=3)
     with pytest.raises(ConfigError, match="ambiguous config key 'x'"):
         _resolve_key("x", ["a.x", "b.x"])
-    env = navrl.make_env("chasing", num_envs=2, **{"env.lidar.n_beams": 90, "max_steps": 7})
+    env = make_env("chasing", num_envs=2, **{"env.lidar.n_beams": 90, "max_steps": 7})
     assert env.cfg.env.lidar.n_beams == 90 and env.cfg.env.max_steps == 7
     assert env.reset()["navigator", "observation", "lidar"].shape[-1] == 90
 
 
 def test_env_moves_to_device_and_keeps_stepping():
-    env = navrl.make_env("chasing", num_envs=2, seed=0)
+    env = make_env("chasing", num_envs=2, seed=0)
     env = env.to("cpu")
     assert env.rollout(5).device == torch.device("cpu")
     if torch.cuda.is_available():
@@ -220,7 +219,7 @@ def test_env_moves_to_device_and_keeps_stepping():
 
 
 def test_rollout_keeps_terminal_observations_and_starts_fresh_after_reset():
-    env = navrl.make_env("chasing", num_envs=16, seed=0, tau=1.0)
+    env = make_env("chasing", num_envs=16, seed=0, tau=1.0)
     torch.manual_seed(0)
     ro = env.rollout(40, break_when_any_done=False)
     done = ro["next", "done"].squeeze(-1)  # [B, T]
@@ -243,7 +242,7 @@ def test_rollout_keeps_terminal_observations_and_starts_fresh_after_reset():
 
 def test_compiled_step_matches_eager_step():
     def roll(compiled):
-        env = navrl.make_env("mixed", num_envs=8, seed=5, tau=0.8, compile=compiled)
+        env = make_env("mixed", num_envs=8, seed=5, tau=0.8, compile=compiled)
         torch.manual_seed(0)
         return env.rollout(12, break_when_any_done=False)
 
@@ -263,7 +262,7 @@ def test_fast_step_and_maybe_reset_equals_torchrl_generic_path():
     from torchrl.envs import EnvBase
 
     def run(fast):
-        env = navrl.make_env("mixed", num_envs=16, seed=2, tau=1.0)
+        env = make_env("mixed", num_envs=16, seed=2, tau=1.0)
         gen = torch.Generator().manual_seed(0)
         td, frames = env.reset(), []
         for _ in range(25):

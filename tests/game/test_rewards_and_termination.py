@@ -7,10 +7,9 @@ import math
 import pytest
 import torch
 
-import navrl
 from navrl.config.schema import RewardConfig
 from navrl.game.rewards import adversary_reward_terms, navigator_reward_terms
-from tests.conftest import act, place
+from tests.conftest import act, make_env, place
 
 DT = 0.1
 
@@ -42,7 +41,7 @@ def test_adversary_terms_match_formulas():
 
 
 def test_progress_reward_in_the_env(far_adversaries):
-    env = navrl.make_env("chasing", num_envs=1, seed=0)
+    env = make_env("chasing", num_envs=1, seed=0)
     td = place(env, [[0.0, 0.0, 0.0], *far_adversaries], [[5.0, 0.0]])
     nxt = act(env, td, [1.0, 0.0])
     assert nxt["navigator", "reward"].item() == pytest.approx(2.5 * 1.0 * DT, abs=1e-5)
@@ -54,7 +53,7 @@ def test_progress_reward_in_the_env(far_adversaries):
 
 
 def test_goal_reward_and_termination(far_adversaries):
-    env = navrl.make_env("blocking", num_envs=1, seed=0)
+    env = make_env("blocking", num_envs=1, seed=0)
     td = place(env, [[0.0, 0.0, 0.0], *far_adversaries], [[0.55, 0.0]])
     nxt = act(env, td, [1.0, 0.0])
     info = nxt["navigator", "info"]
@@ -69,7 +68,7 @@ def test_goal_reward_and_termination(far_adversaries):
 
 
 def test_collision_with_an_adversary_ends_the_row_and_pays_the_hitter():
-    env = navrl.make_env("chasing", num_envs=1, seed=0, tau=1.0)
+    env = make_env("chasing", num_envs=1, seed=0, tau=1.0)
     # Protagonist (side 0.2) at the origin; adversary 0 (side 0.4) 0.5 m ahead, facing it.
     pose = [[0.0, 0.0, 0.0], [0.5, 0.0, math.pi], [-8.0, -8.0, 0.0], [8.0, -8.0, 0.0]]
     td = place(env, pose, [[5.0, 0.0]])
@@ -85,7 +84,7 @@ def test_collision_with_an_adversary_ends_the_row_and_pays_the_hitter():
 
 
 def test_adversary_adversary_collision_ends_row_without_penalty():
-    env = navrl.make_env("crossing", num_envs=1, seed=0, tau=1.0)
+    env = make_env("crossing", num_envs=1, seed=0, tau=1.0)
     pose = [[0.0, 0.0, 0.0], [5.0, 5.0, 0.0], [5.6, 5.0, math.pi], [-8.0, -8.0, 0.0]]
     td = place(env, pose, [[0.0, 5.0]])
     nxt = act(env, td, [0.0, 0.0], [1.5, 0.0])
@@ -96,21 +95,21 @@ def test_adversary_adversary_collision_ends_row_without_penalty():
 
 
 def test_wall_collision(far_adversaries):
-    env = navrl.make_env("chasing", num_envs=1, seed=0)
+    env = make_env("chasing", num_envs=1, seed=0)
     td = place(env, [[9.8, 0.0, 0.0], *far_adversaries], [[5.0, 0.0]])
     nxt = act(env, td, [1.0, 0.0])  # front face reaches 9.8 + 0.1 + 0.1 = 10.0: the wall
     assert nxt["navigator", "info", "collided"].item() and nxt["terminated"].item()
 
 
 def test_angular_penalty_applies_beyond_threshold(far_adversaries):
-    env = navrl.make_env("chasing", num_envs=1, seed=0, navigator_omega_max=2.0)
+    env = make_env("chasing", num_envs=1, seed=0, navigator_omega_max=2.0)
     td = place(env, [[0.0, 0.0, 0.0], *far_adversaries], [[5.0, 0.0]])
     assert act(env, td, [0.0, 1.5])["navigator", "info", "angular"].item() == pytest.approx(-0.15)
     assert act(env, td, [0.0, 1.0])["navigator", "info", "angular"].item() == 0.0
 
 
 def test_time_limit_truncates(far_adversaries):
-    env = navrl.make_env("chasing", num_envs=2, seed=0, max_steps=5)
+    env = make_env("chasing", num_envs=2, seed=0, max_steps=5)
     td = place(env, [[0.0, 0.0, 0.0], *far_adversaries], [[5.0, 0.0]])
     flags = []
     for _ in range(5):
@@ -121,7 +120,7 @@ def test_time_limit_truncates(far_adversaries):
 
 
 def test_multi_robot_arrived_robot_stops_and_row_ends_when_all_done():
-    env = navrl.make_env("circle", num_envs=1, seed=0, n_navigators=2, circle_radius=4.0)
+    env = make_env("circle", num_envs=1, seed=0, n_navigators=2, circle_radius=4.0)
     pose = [[0.0, 0.0, 0.0], [0.0, 3.0, 0.0]]
     td = place(env, pose, [[0.55, 0.0], [5.0, 3.0]])
     nxt = act(env, td, [1.0, 0.0])
@@ -134,7 +133,7 @@ def test_multi_robot_arrived_robot_stops_and_row_ends_when_all_done():
     assert nxt2["navigator", "reward"][0, 0].item() == 0.0
     assert nxt2["navigator", "reward"][0, 1].item() == pytest.approx(0.25, abs=1e-5)
     # Robot 0 starts inside its goal radius and parks; robot 1 then drives into its square.
-    env2 = navrl.make_env("circle", num_envs=1, seed=0, n_navigators=2)
+    env2 = make_env("circle", num_envs=1, seed=0, n_navigators=2)
     td = place(env2, [[0.0, 0.0, 0.0], [0.28, 0.0, math.pi]], [[0.0, 0.4], [-5.0, 3.0]])
     out = act(env2, td, [0.0, 0.0])
     assert out["navigator", "info", "arrived"].flatten().tolist() == [True, False]
@@ -147,7 +146,7 @@ def test_multi_robot_arrived_robot_stops_and_row_ends_when_all_done():
 
 def test_adversary_observation_noise_follows_rho2():
     def spread(tau):
-        env = navrl.make_env("chasing", num_envs=512, seed=0, tau=tau)
+        env = make_env("chasing", num_envs=512, seed=0, tau=tau)
         td = env.reset()
         pose, goal = td["state", "pose"], td["state", "goal"][:, 0]
         # Exact goal in adversary 1's frame.
@@ -162,7 +161,7 @@ def test_adversary_observation_noise_follows_rho2():
 
 
 def test_adversary_observation_frame_and_order():
-    env = navrl.make_env("chasing", num_envs=1, seed=0, tau=1.0, rho2=[1e12, 1e12])
+    env = make_env("chasing", num_envs=1, seed=0, tau=1.0, rho2=[1e12, 1e12])
     pose = [[0.0, 0.0, 0.0], [2.0, 0.0, math.pi / 2], [-3.0, 0.0, 0.0], [0.0, -4.0, 0.0]]
     td = place(env, pose, [[4.0, 1.0]])
     agents = td["adversary", "observation", "agents"][0, 0]  # adversary 1 sees 0, 2, 3
