@@ -150,11 +150,16 @@ class NavigationGame(EnvBase):
         self.rng.manual_seed(self._seed)
 
     def set_tau(self, tau: float | Tensor) -> None:
-        """Sets tau (scalar or ``[B]``, in [0, 1]); each row takes it at its next reset."""
+        """Sets tau (scalar or ``[B]``, in [0, 1]); each row takes it at its next reset.
+
+        The same happens when the tensordict given to ``step`` carries a root ``"tau"`` ``[B]`` or
+        ``[B, 1]`` (clamped into [0, 1]): a policy-side buffer written there reaches envs in
+        collector worker processes or on remote machines with the policy weights.
+        """
         tau = torch.as_tensor(tau, dtype=self.tau.dtype, device=self.device).expand_as(self.tau)
         if torch.any((tau < 0) | (tau > 1)) or not torch.isfinite(tau).all():
             raise ValueError(f"tau must lie in [0, 1], got {tau.unique().tolist()[:8]}")
-        self.tau.copy_(tau)
+        self.tau = tau.clone()
 
     # -- reset ---------------------------------------------------------------------------
     def _reset_mask(self, td: TensorDictBase | None) -> Tensor:
@@ -277,6 +282,9 @@ class NavigationGame(EnvBase):
     # -- step ----------------------------------------------------------------------------
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         m = self.n_adversaries
+        tau = tensordict.get("tau", None)
+        if tau is not None:  # a curriculum's tau rides along with the actions (see set_tau)
+            self.tau = tau.to(self.tau).reshape(self.tau.shape).clamp(0.0, 1.0)
         nav_cmd = tensordict.get((NAV, "action"))
         adv_cmd = tensordict.get((ADV, "action")) if m else None
         if self.cfg.env.check_actions:

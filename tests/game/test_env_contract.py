@@ -281,3 +281,17 @@ def test_fast_step_and_maybe_reset_equals_torchrl_generic_path():
             assert torch.equal(fr[key], gr[key]), key
         for key in gs.keys(True, True):
             assert torch.equal(fs[key], gs[key]), key
+
+
+def test_tau_carried_in_the_step_tensordict_reaches_the_next_reset():
+    env = make_env("chasing", num_envs=3, seed=0, tau=0.0)
+    td = env.reset()
+    td["tau"] = torch.full((3, 1), 0.75)
+    nxt = act(env, td, [0.0, 0.0])
+    assert (nxt["state", "tau"] == 0).all(), "running episodes keep their tau"
+    assert torch.allclose(env.tau, torch.tensor(0.75))
+    inp = nxt.clone().exclude("state")
+    inp["_reset"] = torch.ones(3, 1, dtype=torch.bool)
+    out = env.reset(inp)
+    assert torch.allclose(out["state", "tau"], torch.tensor(0.75))
+    assert torch.allclose(out["state", "half_size"][:, 1:], torch.tensor((0.1 + 0.75 * 0.3) / 2))
