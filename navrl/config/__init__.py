@@ -11,6 +11,7 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import DictConfig, OmegaConf
 
+from navrl.config.model_schema import ModelConfig
 from navrl.config.schema import (
     LAYOUTS,
     PARADIGMS,
@@ -20,6 +21,14 @@ from navrl.config.schema import (
     ScenarioConfig,
     leaf_paths,
     validate,
+)
+from navrl.config.train_schema import (
+    AlgoConfig,
+    CollectorConfig,
+    LoggerConfig,
+    ScheduleConfig,
+    TrainConfig,
+    validate_train,
 )
 
 __all__ = [
@@ -34,6 +43,7 @@ __all__ = [
     "load",
     "register_configs",
     "to_game_config",
+    "to_train_config",
     "validate",
 ]
 
@@ -45,6 +55,11 @@ def register_configs() -> None:
     cs = ConfigStore.instance()
     cs.store(group="env", name="env_schema", node=EnvConfig)
     cs.store(group="scenario", name="scenario_schema", node=ScenarioConfig)
+    cs.store(group="schedule", name="schedule_schema", node=ScheduleConfig)
+    cs.store(group="algo", name="algo_schema", node=AlgoConfig)
+    cs.store(group="model", name="model_schema", node=ModelConfig)
+    cs.store(group="collector", name="collector_schema", node=CollectorConfig)
+    cs.store(group="logger", name="logger_schema", node=LoggerConfig)
     cs.store(name="game_schema", node=GameConfig)
 
 
@@ -77,6 +92,17 @@ def to_game_config(cfg: DictConfig | dict) -> GameConfig:
     except Exception as err:  # omegaconf raises several types; all mean "bad key or type"
         raise ConfigError(f"invalid config: {err}") from err
     return validate(OmegaConf.to_object(merged))
+
+
+def to_train_config(cfg: DictConfig | dict) -> TrainConfig:
+    """Turns a composed ``conf/train.yaml`` into a validated TrainConfig."""
+    schema = OmegaConf.structured(TrainConfig)
+    wanted = {k: v for k, v in cfg.items() if k != "hydra"}
+    try:
+        merged = OmegaConf.merge(schema, wanted)
+    except Exception as err:
+        raise ConfigError(f"invalid config: {err}") from err
+    return validate_train(OmegaConf.to_object(merged))
 
 
 def _resolve_key(key: str, paths: list[str]) -> str:

@@ -11,6 +11,7 @@ from navrl.config.schema import PARADIGMS, GameConfig, validate
 from navrl.game.aggressiveness import aggressiveness
 from navrl.game.dynamics import GameDynamics
 from navrl.game.observations import goal_polar
+from navrl.game.rewards import ADVERSARY_TERMS, NAVIGATOR_TERMS
 from navrl.game.specs import make_specs
 from navrl.sim import Arena, Obstacles, World
 from navrl.sim.layouts import (
@@ -365,7 +366,8 @@ class NavigationGame(EnvBase):
             if info is None:
                 info = zeros(count)
             info = {name: t.unsqueeze(-1) for name, t in info.items()}
-            entries = {name: f[:, None, None].expand(b, count, 1) for name, f in flags.items()}
+            # Real copies, not expanded views: collectors write into buffers shaped like these.
+            entries = {name: f[:, None, None].expand(b, count, 1).clone() for name, f in flags.items()}
             if not is_reset:
                 entries["reward"] = sum(v for v in info.values() if v.dtype != torch.bool)
             entries["info"] = TensorDict(info, batch_size=[b, count], device=dev)
@@ -378,13 +380,15 @@ class NavigationGame(EnvBase):
 
     def _nav_info_zeros(self, count: int) -> dict[str, Tensor]:
         b = self.batch_size[0]
-        z = torch.zeros(b, count, device=self.device)
-        f = torch.zeros(b, count, dtype=torch.bool, device=self.device)
-        return {"progress": z, "goal": z, "collision": z, "angular": z, "arrived": f, "collided": f}
+        terms = {name: torch.zeros(b, count, device=self.device) for name in NAVIGATOR_TERMS}
+        flags = {
+            name: torch.zeros(b, count, dtype=torch.bool, device=self.device)
+            for name in ("arrived", "collided")
+        }
+        return terms | flags
 
     def _adv_info_zeros(self, count: int) -> dict[str, Tensor]:
-        z = torch.zeros(self.batch_size[0], count, device=self.device)
-        return {"closing": z, "hit": z, "protagonist_progress": z}
+        return {name: torch.zeros(self.batch_size[0], count, device=self.device) for name in ADVERSARY_TERMS}
 
     def _group_observation(self, group: str) -> dict[str, Tensor]:
         k = self.n_navigators

@@ -5,6 +5,7 @@ Each function returns a dict of named terms, each ``[*B, A]``; the reward is the
 
 from __future__ import annotations
 
+import torch
 from torch import Tensor
 
 from navrl.config.schema import RewardConfig
@@ -49,5 +50,5 @@ def adversary_reward_terms(
     return {
         "closing": cfg.adversary_closing_weight * (prev_distance_to_protagonist - distance_to_protagonist),
         "hit": cfg.adversary_hit_reward * hit_protagonist.to(dtype),
-        "protagonist_progress": blocking.expand_as(distance_to_protagonist),
+        "protagonist_progress": blocking * torch.ones_like(distance_to_protagonist),
     }

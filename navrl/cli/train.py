@@ -1,0 +1,42 @@
+"""``navrl-train``: Hydra entry point of the training loop (``navrl-train experiment=quick``)."""
+
+from __future__ import annotations
+
+import json
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig
+
+from navrl.config import CONF_DIR, to_train_config
+
+
+@hydra.main(config_path=str(CONF_DIR), config_name="train", version_base=None)
+def main(cfg: DictConfig) -> float:
+    """Builds the trainer from the composed config, trains, prints a summary; returns success."""
+    from navrl.training import Trainer
+
+    run_dir = HydraConfig.get().runtime.output_dir
+    summary = Trainer(to_train_config(cfg), run_dir).run()
+    ev = summary["eval_tau1"]
+    print(
+        f"\nnavrl-train {summary['name']}: {summary['iterations']} iterations, "
+        f"{summary['frames']:,} frames in {summary['wall_s']:.0f} s "
+        f"({summary['mean_frames_per_s']:,.0f} frames/s)"
+    )
+    print(f"{'vs tau=1':<10} {'success':>8}")
+    for key, value in ev.items():
+        if key.endswith("success_rate"):
+            print(
+                f"{key.removesuffix('/success_rate').removesuffix('success_rate') or 'all':<10} {value:>8.1%}"
+            )
+    print(
+        f"collision {ev['collision_rate']:.1%}  timeout {ev['timeout_rate']:.1%}  "
+        f"aborted by adversaries {ev['aborted_rate']:.1%}"
+    )
+    print(f"run dir: {run_dir}\n{json.dumps({'final_tau': summary['final_tau']})}")
+    return float(ev["success_rate"])
+
+
+if __name__ == "__main__":
+    main()

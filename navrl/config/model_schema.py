@@ -1,0 +1,81 @@
+"""Typed config of the policy and value networks (paper Fig. 2 and the authors' ``model/net.py``).
+
+Defaults are the authors' constants. Shapes that the env decides (beams, frames, number of agents,
+action dims, LIDAR range) are not here: the builders in :mod:`navrl.models` read them from the specs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from navrl.config.schema import ConfigError
+
+ADVERSARY_NETWORKS = ("mlp", "conv")
+
+
+@dataclass
+class ModelConfig:
+    """Network sizes: the navigator's conv LIDAR trunk and the adversaries' MLP (or conv) trunk."""
+
+    # Navigator trunk: Conv1d(F->C, k1, s1, p1) -> ReLU -> Conv1d(C->C, k2, s2, p2) -> ReLU
+    # -> flatten -> Linear(-> lidar_fc) -> ReLU -> cat(goal_polar, velocity) -> Linear(-> hidden) -> ReLU.
+    conv_channels: int = 32
+    conv1_kernel: int = 5
+    conv1_stride: int = 2
+    conv1_padding: int = 1
+    conv2_kernel: int = 3
+    conv2_stride: int = 2
+    conv2_padding: int = 1
+    lidar_fc: int = 256
+    hidden: int = 128
+    # State-independent log standard deviation at initialisation (pre-tanh Gaussian), both groups.
+    init_log_std: float = 0.0
+    # Adversary trunk: "mlp" (the authors' code) or "conv" (the paper's "same architecture as Fig. 2").
+    adversary_network: str = "mlp"
+    adversary_hidden: int = 128
+    # Hidden Linear+ReLU layers of the adversary trunk (the authors' code has 1).
+    adversary_layers: int = 2
+
+
+def _fail(key: str, value: Any, allowed: str) -> None:
+    raise ConfigError(f"invalid config value {key}={value!r}: allowed {allowed}")
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def validate_model(cfg: ModelConfig, prefix: str = "model") -> ModelConfig:
+    """Checks every ModelConfig value; raises ConfigError naming the key; returns cfg for chaining."""
+    positive = (
+        "conv_channels",
+        "conv1_kernel",
+        "conv1_stride",
+        "conv2_kernel",
+        "conv2_stride",
+        "lidar_fc",
+        "hidden",
+        "adversary_hidden",
+        "adversary_layers",
+    )
+    for name in positive:
+        value = getattr(cfg, name)
+        if not _is_int(value) or value < 1:
+            _fail(f"{prefix}.{name}", value, "an integer >= 1")
+    for name in ("conv1_padding", "conv2_padding"):
+        value = getattr(cfg, name)
+        if not _is_int(value) or value < 0:
+            _fail(f"{prefix}.{name}", value, "an integer >= 0")
+    log_std = cfg.init_log_std
+    if (
+        isinstance(log_std, bool)
+        or not isinstance(log_std, int | float)
+        or not math.isfinite(log_std)
+        or not -10.0 <= log_std <= 5.0
+    ):
+        _fail(f"{prefix}.init_log_std", log_std, "a number in [-10.0, 5.0]")
+    if cfg.adversary_network not in ADVERSARY_NETWORKS:
+        _fail(f"{prefix}.adversary_network", cfg.adversary_network, f"one of {list(ADVERSARY_NETWORKS)}")
+    return cfg

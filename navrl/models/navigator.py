@@ -1,0 +1,117 @@
+"""The navigator's networks: the paper's Fig. 2 conv LIDAR trunk, an actor and a critic on it.
+
+Shapes: ``*B`` is any number of leading batch dims (``[E]``, ``[E, K]``, ``[E, T, K]``, ...), F the
+LIDAR frames (oldest first), R the beams. Scans are in metres; the trunk scales them as the
+authors do (``r / max_range - 0.5``, so readings lie in [-0.5, 0.5]).
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import Tensor, nn
+
+from navrl.config.model_schema import ModelConfig, validate_model
+from navrl.models.heads import GaussianHead, ValueHead
+
+
+def normalise_scan(scan: Tensor, max_range: float) -> Tensor:
+    """scan [*B, F, R] in m -> scan / max_range - 0.5 (0 m -> -0.5, max_range -> 0.5)."""
+    return scan / max_range - 0.5
+
+
+def conv_out_len(length: int, kernel: int, stride: int, padding: int) -> int:
+    """Output length of a Conv1d (dilation 1) on an input of ``length`` samples."""
+    return (length + 2 * padding - kernel) // stride + 1
+
+
+def lidar_features(n_beams: int, cfg: ModelConfig) -> int:
+    """Number of features after the two convs and the flatten (2880 for 360 beams, 32 channels)."""
+    l1 = conv_out_len(n_beams, cfg.conv1_kernel, cfg.conv1_stride, cfg.conv1_padding)
+    l2 = conv_out_len(l1, cfg.conv2_kernel, cfg.conv2_stride, cfg.conv2_padding)
+    if l1 < 1 or l2 < 1:
+        raise ValueError(
+            f"{n_beams} LIDAR beams are too few for the conv trunk (lengths {n_beams} -> {l1} -> {l2}):"
+            " lower model.conv1_kernel/conv2_kernel or the strides"
+        )
+    return cfg.conv_channels * l2
+
+
+class LidarEncoder(nn.Module):
+    """(lidar [*B, F, R] m, goal_polar [*B, 2] (m, rad), velocity [*B, 2] (m/s, rad/s)) -> [*B, hidden]."""
+
+    def __init__(
+        self,
+        n_frames: int,
+        n_beams: int,
+        max_range: float,
+        extra_dim: int = 4,
+        cfg: ModelConfig | None = None,
+    ) -> None:
+        super().__init__()
+        cfg = validate_model(cfg if cfg is not None else ModelConfig())
+        if not max_range > 0:
+            raise ValueError(f"max_range must be > 0 m, got {max_range}")
+        self.n_frames, self.n_beams, self.max_range = int(n_frames), int(n_beams), float(max_range)
+        self.out_features = cfg.hidden
+        self.flat_features = lidar_features(n_beams, cfg)
+        c = cfg.conv_channels
+        self.conv = nn.Sequential(
+            nn.Conv1d(n_frames, c, cfg.conv1_kernel, cfg.conv1_stride, cfg.conv1_padding),
+            nn.ReLU(),
+            nn.Conv1d(c, c, cfg.conv2_kernel, cfg.conv2_stride, cfg.conv2_padding),
+            nn.ReLU(),
+            nn.Flatten(),
+            nn.Linear(self.flat_features, cfg.lidar_fc),
+            nn.ReLU(),
+        )
+        self.fc = nn.Sequential(nn.Linear(cfg.lidar_fc + extra_dim, cfg.hidden), nn.ReLU())
+
+    def forward(self, lidar: Tensor, goal_polar: Tensor, velocity: Tensor) -> Tensor:
+        f, r = self.n_frames, self.n_beams
+        if lidar.shape[-2:] != (f, r):
+            raise ValueError(f"lidar must be [*B, {f}, {r}], got {list(lidar.shape)}")
+        batch = lidar.shape[:-2]
+        scan = normalise_scan(lidar.reshape(-1, f, r), self.max_range)
+        z = self.conv(scan).reshape(*batch, -1)
+        return self.fc(torch.cat((z, goal_polar, velocity), dim=-1))
+
+
+class NavigatorActorNet(nn.Module):
+    """(lidar [*B, F, R] m, goal_polar [*B, 2], velocity [*B, 2]) -> pre-tanh (loc, scale), each [*B, D]."""
+
+    def __init__(
+        self,
+        n_frames: int,
+        n_beams: int,
+        max_range: float,
+        action_dim: int = 2,
+        extra_dim: int = 4,
+        cfg: ModelConfig | None = None,
+    ) -> None:
+        super().__init__()
+        cfg = validate_model(cfg if cfg is not None else ModelConfig())
+        self.encoder = LidarEncoder(n_frames, n_beams, max_range, extra_dim, cfg)
+        self.head = GaussianHead(cfg.hidden, action_dim, cfg.init_log_std)
+
+    def forward(self, lidar: Tensor, goal_polar: Tensor, velocity: Tensor) -> tuple[Tensor, Tensor]:
+        return self.head(self.encoder(lidar, goal_polar, velocity))
+
+
+class NavigatorCriticNet(nn.Module):
+    """(lidar [*B, F, R] m, goal_polar [*B, 2], velocity [*B, 2]) -> state value [*B, 1]; own encoder."""
+
+    def __init__(
+        self,
+        n_frames: int,
+        n_beams: int,
+        max_range: float,
+        extra_dim: int = 4,
+        cfg: ModelConfig | None = None,
+    ) -> None:
+        super().__init__()
+        cfg = validate_model(cfg if cfg is not None else ModelConfig())
+        self.encoder = LidarEncoder(n_frames, n_beams, max_range, extra_dim, cfg)
+        self.head = ValueHead(cfg.hidden)
+
+    def forward(self, lidar: Tensor, goal_polar: Tensor, velocity: Tensor) -> Tensor:
+        return self.head(self.encoder(lidar, goal_polar, velocity))

@@ -1,0 +1,239 @@
+"""The training loop: config -> env factory -> models -> collector -> per-group PPO -> logs/checkpoints."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import torch
+from omegaconf import OmegaConf
+from tensordict.nn import TensorDictSequential
+from torchrl.collectors import Collector, MultiSyncCollector
+from tqdm import tqdm
+
+from navrl.config.schema import PARADIGMS, GameConfig
+from navrl.config.train_schema import TrainConfig, validate_train
+from navrl.curriculum import Schedule
+from navrl.game import NavigationGame
+from navrl.models.builders import (
+    make_adversary_actor,
+    make_adversary_critic,
+    make_navigator_actor,
+    make_navigator_critic,
+)
+from navrl.training.checkpoint import CheckpointError, load_checkpoint, load_modules, save_checkpoint
+from navrl.training.curriculum_tau import CurriculumTau
+from navrl.training.evaluate import evaluate_policy
+from navrl.training.loggers import make_logger
+from navrl.training.metrics import batch_metrics
+from navrl.training.ppo import PPOLearner
+
+
+class EnvFactory:
+    """Picklable env constructor for collector workers (spawned processes)."""
+
+    def __init__(self, game: GameConfig) -> None:
+        self.game = game
+
+    def __call__(self) -> NavigationGame:
+        """A fresh env from the stored config."""
+        return NavigationGame(self.game)
+
+
+def config_dict(cfg: TrainConfig) -> dict[str, Any]:
+    """The config as plain data (for checkpoints and logs)."""
+    return dataclasses.asdict(cfg)
+
+
+class Trainer:
+    """Trains the navigator and the adversaries of a TrainConfig; see :meth:`run`."""
+
+    def __init__(self, cfg: TrainConfig, run_dir: str | Path = ".") -> None:
+        self.cfg = validate_train(cfg)
+        self.run_dir = Path(run_dir)
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        if cfg.threads:
+            torch.set_num_threads(cfg.threads)
+        torch.manual_seed(cfg.seed)
+        self.generator = torch.Generator().manual_seed(cfg.seed)
+        game = cfg.game()
+        probe = NavigationGame(dataclasses.replace(game, num_envs=1))
+        obs, act = probe.full_observation_spec, probe.full_action_spec
+        self.adversarial = probe.n_adversaries > 0
+        self.modules: dict[str, torch.nn.Module] = {
+            "navigator_actor": make_navigator_actor(obs, act, cfg.model),
+            "navigator_critic": make_navigator_critic(obs, cfg.model),
+        }
+        if self.adversarial:
+            self.modules["adversary_actor"] = make_adversary_actor(obs, act, cfg.model, len(PARADIGMS))
+            self.modules["adversary_critic"] = make_adversary_critic(obs, cfg.model, len(PARADIGMS))
+        s = cfg.schedule
+        self.schedule = Schedule(s.name, s.horizon, s.temperature, s.center, s.value, s.levels)
+        self.tau = CurriculumTau(self.schedule(0))
+        parts = [self.tau, self.modules["navigator_actor"]]
+        if self.adversarial:
+            parts.append(self.modules["adversary_actor"])
+        self.policy = TensorDictSequential(*parts)
+        paradigms = tuple(PARADIGMS.index(p) for p in cfg.scenario.paradigms)
+        self.learner = PPOLearner(
+            cfg.algo,
+            self.modules["navigator_actor"],
+            self.modules["navigator_critic"],
+            self.modules.get("adversary_actor"),
+            self.modules.get("adversary_critic"),
+            paradigms,
+        )
+        self.iteration = 0
+        self.frames = 0
+        self.history: list[dict[str, float]] = []
+        if cfg.resume:
+            self.load(cfg.resume)
+
+    # -- progress and curriculum ------------------------------------------------------------
+    def progress(self) -> float:
+        """Training progress in the schedule's unit."""
+        return float(self.iteration if self.cfg.schedule.unit == "iterations" else self.frames)
+
+    def _collector(self, remaining: int):
+        cfg = self.cfg
+        factory = EnvFactory(cfg.game())
+        common = {
+            "policy": self.policy,
+            "frames_per_batch": cfg.frames_per_iteration,
+            "total_frames": remaining * cfg.frames_per_iteration,
+            "trust_policy": True,
+            "auto_register_policy_transforms": False,
+        }
+        if cfg.collector.workers == 1:
+            collector = Collector(factory, **common)
+        else:
+            collector = MultiSyncCollector(
+                [
+                    EnvFactory(dataclasses.replace(cfg.game(), seed=cfg.seed + 1000 * i))
+                    for i in range(cfg.collector.workers)
+                ],
+                **common,
+            )
+        collector.set_seed(cfg.seed + self.iteration)
+        return collector
+
+    # -- the loop -------------------------------------------------------------------------
+    def run(self) -> dict[str, Any]:
+        """Trains until ``cfg.iterations``; returns the final summary (also written to summary.json)."""
+        cfg = self.cfg
+        remaining = cfg.iterations - self.iteration
+        logger = make_logger(cfg.logger, self.run_dir, cfg.name, OmegaConf.create(config_dict(cfg)))
+        start = time.perf_counter()
+        if remaining > 0:
+            collector = self._collector(remaining)
+            bar = tqdm(total=cfg.iterations, initial=self.iteration, desc="training", unit="it")
+            try:
+                tick = time.perf_counter()
+                for data in collector:
+                    collected = time.perf_counter()
+                    data = data.reshape(-1, data.shape[-1])
+                    stats = batch_metrics(data)
+                    stats |= self.learner.compute_advantages(data)
+                    advantaged = time.perf_counter()
+                    stats |= self.learner.update(data, self.generator)
+                    done = time.perf_counter()
+                    self.iteration += 1
+                    self.frames += data.numel()
+                    self.tau.set(self.schedule(self.progress()))
+                    collector.update_policy_weights_()
+                    wall = done - tick
+                    stats |= {
+                        "iteration": self.iteration,
+                        "frames": self.frames,
+                        "frames_per_s": data.numel() / wall,
+                        "time/collect_s": collected - tick,
+                        "time/gae_s": advantaged - collected,
+                        "time/update_s": done - advantaged,
+                        "next_tau": float(self.tau.tau),
+                    }
+                    self.history.append(stats)
+                    if logger is not None and self.iteration % cfg.logger.log_every == 0:
+                        for key, value in stats.items():
+                            logger.log_scalar(key, float(value), step=self.iteration)
+                    bar.update(1)
+                    bar.set_postfix(
+                        fps=f"{stats['frames_per_s']:.0f}",
+                        tau=f"{stats['tau']:.2f}",
+                        success=f"{stats.get('success_rate', float('nan')):.2f}",
+                    )
+                    if self.iteration % cfg.checkpoint_every == 0 or self.iteration >= cfg.iterations:
+                        self.save(self.run_dir / "checkpoints" / "last.pt")
+                    tick = time.perf_counter()
+                    if self.iteration >= cfg.iterations:
+                        break
+            finally:
+                collector.shutdown()
+                bar.close()
+        summary = self.summarize(time.perf_counter() - start)
+        self.export_policy(self.run_dir / "policy.pt")
+        (self.run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+        return summary
+
+    def summarize(self, wall_s: float) -> dict[str, Any]:
+        """Evaluates the trained navigator against tau=1 adversaries (or its scenario) and
+        collects the run's figures."""
+        navigator = self.modules["navigator_actor"]
+        adversary = self.modules.get("adversary_actor")
+        result = evaluate_policy(
+            self.cfg.game(),
+            navigator,
+            adversary,
+            tau=1.0,
+            episodes_per_paradigm=self.cfg.eval_episodes,
+            seed=self.cfg.seed + 777,
+        )
+        fps = [h["frames_per_s"] for h in self.history]
+        return {
+            "name": self.cfg.name,
+            "iterations": self.iteration,
+            "frames": self.frames,
+            "wall_s": wall_s,
+            "mean_frames_per_s": sum(fps) / len(fps) if fps else 0.0,
+            "final_tau": float(self.tau.tau),
+            "eval_tau1": result,
+            "last_train_success_rate": self.history[-1].get("success_rate") if self.history else None,
+        }
+
+    # -- persistence ----------------------------------------------------------------------
+    def save(self, path: str | Path) -> Path:
+        """Atomic checkpoint: modules, optimisers, tau, counters, config, RNG states."""
+        return save_checkpoint(
+            path,
+            {
+                "modules": {name: m.state_dict() for name, m in self.modules.items()},
+                "optimizers": self.learner.state_dict(),
+                "tau": float(self.tau.tau),
+                "iteration": self.iteration,
+                "frames": self.frames,
+                "config": config_dict(self.cfg),
+                "rng": {"torch": torch.get_rng_state(), "trainer": self.generator.get_state()},
+                "history": self.history,
+            },
+        )
+
+    def load(self, path: str | Path) -> None:
+        """Restores a checkpoint written by :meth:`save` (raises CheckpointError when unusable)."""
+        payload = load_checkpoint(path)
+        load_modules(self.modules, payload["modules"], str(path))
+        try:
+            self.learner.load_state_dict(payload["optimizers"])
+        except (KeyError, ValueError) as err:
+            raise CheckpointError(f"checkpoint {str(path)!r}: optimiser state does not match: {err}") from err
+        self.tau.set(payload["tau"])
+        self.iteration, self.frames = payload["iteration"], payload["frames"]
+        self.history = payload.get("history", [])
+        torch.set_rng_state(payload["rng"]["torch"])
+        self.generator.set_state(payload["rng"]["trainer"])
+
+    def export_policy(self, path: str | Path) -> Path:
+        """Actors only (no critics, no optimiser state) with the config: what ships in the repo."""
+        actors = {n: m.state_dict() for n, m in self.modules.items() if n.endswith("_actor")}
+        return save_checkpoint(path, {"modules": actors, "config": config_dict(self.cfg), "tau": 1.0})

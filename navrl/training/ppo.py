@@ -1,0 +1,211 @@
+"""PPO per group: GAE on the collected [rows, time] batch, then clipped updates on minibatches.
+
+The navigator group has one actor/critic. Adversaries have one actor/critic per paradigm (routed by
+``("state", "paradigm")``); their loss is evaluated separately on each paradigm's rows, so each
+paradigm's parameters learn only from its own rows and advantages are normalised per paradigm.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModule
+from torch import nn
+from torchrl.objectives import ClipPPOLoss
+from torchrl.objectives.value import GAE
+
+from navrl.config.train_schema import AlgoConfig
+from navrl.models.adversary import PerParadigm
+
+
+def group_keys(group: str) -> dict[str, tuple[str, str]]:
+    """The tensordict keys a group's loss and value estimator read and write."""
+    return {
+        "reward": (group, "reward"),
+        "action": (group, "action"),
+        "value": (group, "state_value"),
+        "done": (group, "done"),
+        "terminated": (group, "terminated"),
+        "advantage": (group, "advantage"),
+        "value_target": (group, "value_target"),
+        "sample_log_prob": (group, "action_log_prob"),
+    }
+
+
+def paradigm_parameters(module: nn.Module, paradigm: int) -> list[nn.Parameter]:
+    """The parameters of one paradigm's nets inside every PerParadigm router of ``module``."""
+    params: list[nn.Parameter] = []
+    for sub in module.modules():
+        if isinstance(sub, PerParadigm):
+            params.extend(sub.nets[paradigm].parameters())
+    return params
+
+
+@dataclass
+class GroupLearner:
+    """Loss, value estimator and optimiser of one group."""
+
+    group: str
+    actor: nn.Module
+    critic: TensorDictModule
+    loss: ClipPPOLoss
+    gae: GAE
+    optimizer: torch.optim.Optimizer
+    clip_sets: dict[str, list[nn.Parameter]]  # gradient-clipping groups by label
+    paradigms: tuple[int, ...] | None  # adversaries: the paradigm codes trained; None: all rows
+
+
+def _make_learner(
+    group: str,
+    actor: nn.Module,
+    critic: TensorDictModule,
+    cfg: AlgoConfig,
+    clip_sets: dict[str, list[nn.Parameter]],
+    paradigms: tuple[int, ...] | None,
+) -> GroupLearner:
+    keys = group_keys(group)
+    loss = ClipPPOLoss(
+        actor_network=actor,
+        critic_network=critic,
+        clip_epsilon=cfg.clip_epsilon,
+        entropy_coeff=cfg.entropy_coeff,
+        critic_coeff=cfg.critic_coeff,
+        loss_critic_type="l2",
+        normalize_advantage=False,  # done per group (and per paradigm) on the whole batch
+    )
+    loss.set_keys(**keys)
+    gae = GAE(gamma=cfg.gamma, lmbda=cfg.lmbda, value_network=critic, average_gae=False)
+    gae.set_keys(
+        **{k: keys[k] for k in ("reward", "value", "done", "terminated", "advantage", "value_target")}
+    )
+    params = list(loss.parameters())
+    optimizer = torch.optim.Adam(params, lr=cfg.lr)
+    return GroupLearner(group, actor, critic, loss, gae, optimizer, clip_sets, paradigms)
+
+
+class PPOLearner:
+    """Per-group PPO on batches from the Markov game."""
+
+    def __init__(
+        self,
+        cfg: AlgoConfig,
+        navigator_actor: nn.Module,
+        navigator_critic: TensorDictModule,
+        adversary_actor: nn.Module | None = None,
+        adversary_critic: TensorDictModule | None = None,
+        paradigms: tuple[int, ...] = (0, 1, 2),
+    ) -> None:
+        self.cfg = cfg
+        nav_params = list(navigator_actor.parameters()) + list(navigator_critic.parameters())
+        self.learners = {
+            "navigator": _make_learner(
+                "navigator", navigator_actor, navigator_critic, cfg, {"": nav_params}, None
+            )
+        }
+        if adversary_actor is not None and adversary_critic is not None:
+            sets = {
+                f"/p{p}": paradigm_parameters(adversary_actor, p) + paradigm_parameters(adversary_critic, p)
+                for p in paradigms
+            }
+            self.learners["adversary"] = _make_learner(
+                "adversary", adversary_actor, adversary_critic, cfg, sets, tuple(paradigms)
+            )
+
+    @property
+    def trained_groups(self) -> list[str]:
+        """Groups whose parameters this learner updates."""
+        groups = ["navigator"]
+        if "adversary" in self.learners and self.cfg.train_adversaries:
+            groups.append("adversary")
+        return groups
+
+    @torch.no_grad()
+    def compute_advantages(self, data: TensorDictBase) -> dict[str, float]:
+        """Writes advantage and value target per group into ``data`` ``[rows, time]``; returns the
+        explained variance of each group's critic."""
+        stats = {}
+        for name in self.trained_groups:
+            learner = self.learners[name]
+            learner.gae(data)
+            if self.cfg.normalize_advantage:
+                self._normalize(learner, data)
+            value = data.get((name, "state_value"))
+            target = data.get((name, "value_target"))
+            var = target.var()
+            stats[f"{name}/explained_variance"] = float(1 - (target - value).var() / var) if var > 0 else 0.0
+        return stats
+
+    @staticmethod
+    def _normalize(learner: GroupLearner, data: TensorDictBase) -> None:
+        """Standardises advantages over the batch, separately for each adversary paradigm."""
+        key = (learner.group, "advantage")
+        adv = data.get(key)
+        if learner.paradigms is None:
+            data.set(key, (adv - adv.mean()) / adv.std().clamp_min(1e-8))
+            return
+        code = data.get(("state", "paradigm")).reshape(*data.shape, *([1] * (adv.ndim - data.ndim)))
+        out = adv.clone()
+        for p in learner.paradigms:
+            sel = (code == p).expand_as(adv)
+            if sel.any():
+                values = adv[sel]
+                out[sel] = (values - values.mean()) / values.std().clamp_min(1e-8)
+        data.set(key, out)
+
+    def update(self, data: TensorDictBase, generator: torch.Generator | None = None) -> dict[str, float]:
+        """Runs ``epochs`` passes of minibatch updates over ``data`` (advantages already computed).
+        Returns mean PPO diagnostics per group."""
+        flat = data.reshape(-1)
+        n = flat.shape[0]
+        size = min(self.cfg.minibatch_size, n)
+        sums: dict[str, float] = defaultdict(float)
+        counts: dict[str, int] = defaultdict(int)
+        for _ in range(self.cfg.epochs):
+            order = torch.randperm(n, generator=generator)
+            for start in range(0, n - size + 1, size):
+                batch = flat[order[start : start + size]]
+                for name in self.trained_groups:
+                    for key, value in self._step(self.learners[name], batch).items():
+                        sums[key] += value
+                        counts[key] += 1
+        return {key: sums[key] / counts[key] for key in sums}
+
+    def _step(self, learner: GroupLearner, batch: TensorDictBase) -> dict[str, float]:
+        name = learner.group
+        if learner.paradigms is None:
+            parts = [(name, batch)]
+        else:
+            code = batch.get(("state", "paradigm")).reshape(-1)
+            parts = [(f"{name}/p{p}", batch[code == p]) for p in learner.paradigms]
+        total = None
+        stats: dict[str, float] = {}
+        for label, part in parts:
+            if part.shape[0] == 0:
+                continue
+            out = learner.loss(part)
+            loss = out["loss_objective"] + out["loss_critic"] + out.get("loss_entropy", 0.0)
+            total = loss if total is None else total + loss
+            for key in ("loss_objective", "loss_critic", "entropy", "kl_approx", "clip_fraction"):
+                if key in out.keys():
+                    stats[f"{label}/{key}"] = float(out[key].detach().mean())
+        if total is None:
+            return stats
+        learner.optimizer.zero_grad(set_to_none=True)
+        total.backward()
+        for suffix, params in learner.clip_sets.items():
+            norm = torch.nn.utils.clip_grad_norm_(params, self.cfg.max_grad_norm or float("inf"))
+            stats[f"{name}{suffix}/grad_norm"] = float(norm)
+        learner.optimizer.step()
+        return stats
+
+    def state_dict(self) -> dict:
+        """Optimiser states per group (module weights are saved by the caller)."""
+        return {name: learner.optimizer.state_dict() for name, learner in self.learners.items()}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restores optimiser states saved by :meth:`state_dict`."""
+        for name, learner in self.learners.items():
+            learner.optimizer.load_state_dict(state[name])

@@ -1,0 +1,115 @@
+"""The navigator's conv LIDAR trunk, actor and critic nets (paper Fig. 2)."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from navrl.config.model_schema import ModelConfig
+from navrl.models import (
+    LidarEncoder,
+    NavigatorActorNet,
+    NavigatorCriticNet,
+    conv_out_len,
+    lidar_features,
+    normalise_scan,
+)
+
+MAX_RANGE = 3.5
+
+
+def _inputs(*batch, frames=3, beams=360, seed=0):
+    g = torch.Generator().manual_seed(seed)
+    lidar = torch.rand(*batch, frames, beams, generator=g) * MAX_RANGE
+    return lidar, torch.randn(*batch, 2, generator=g), torch.randn(*batch, 2, generator=g)
+
+
+@pytest.mark.parametrize(("beams", "l1", "l2"), [(360, 179, 90), (180, 89, 45), (64, 31, 16)])
+def test_conv_output_sizes(beams, l1, l2):
+    cfg = ModelConfig()
+    assert conv_out_len(beams, 5, 2, 1) == l1
+    assert conv_out_len(l1, 3, 2, 1) == l2
+    assert lidar_features(beams, cfg) == 32 * l2
+    enc = LidarEncoder(3, beams, MAX_RANGE, cfg=cfg)
+    lidar, _, _ = _inputs(5, beams=beams)
+    convs = enc.conv[:5](normalise_scan(lidar, MAX_RANGE))  # convs, ReLUs and the flatten
+    assert convs.shape == (5, 32 * l2)
+    assert enc.conv[5].in_features == 32 * l2 and enc.conv[5].out_features == 256
+    assert enc.fc[0].in_features == 256 + 4 and enc.fc[0].out_features == 128
+
+
+def test_360_beams_give_2880_features():
+    assert LidarEncoder(3, 360, MAX_RANGE).flat_features == 2880
+
+
+def test_too_few_beams_is_a_clear_error():
+    with pytest.raises(ValueError, match="too few"):
+        LidarEncoder(3, 2, MAX_RANGE)
+
+
+def test_normalise_scan_endpoints():
+    scan = torch.tensor([0.0, MAX_RANGE / 2, MAX_RANGE])
+    assert torch.allclose(normalise_scan(scan, MAX_RANGE), torch.tensor([-0.5, 0.0, 0.5]))
+
+
+@pytest.mark.parametrize(("reading", "expected"), [(MAX_RANGE, 0.5), (0.0, -0.5), (1.75, 0.0)])
+def test_the_first_conv_sees_scaled_scans(reading, expected):
+    enc = LidarEncoder(3, 360, MAX_RANGE)
+    seen = []
+    enc.conv[0].register_forward_hook(lambda mod, inp, out: seen.append(inp[0]))
+    enc(torch.full((2, 3, 360), reading), torch.zeros(2, 2), torch.zeros(2, 2))
+    assert seen[0].shape == (2, 3, 360)
+    assert torch.allclose(seen[0], torch.full_like(seen[0], expected))
+
+
+def test_leading_batch_dims_are_flattened_and_restored():
+    torch.manual_seed(0)
+    enc = LidarEncoder(3, 360, MAX_RANGE)
+    lidar, goal, vel = _inputs(2, 3, 4)
+    out = enc(lidar, goal, vel)
+    assert out.shape == (2, 3, 4, 128)
+    flat = enc(lidar.reshape(24, 3, 360), goal.reshape(24, 2), vel.reshape(24, 2))
+    assert torch.allclose(out.reshape(24, 128), flat, atol=1e-6)
+    # each row depends on its own inputs only
+    single = enc(lidar[1, 2, 3], goal[1, 2, 3], vel[1, 2, 3])
+    assert torch.allclose(out[1, 2, 3], single, atol=1e-6)
+
+
+def test_goal_and_velocity_reach_the_output():
+    torch.manual_seed(0)
+    enc = LidarEncoder(3, 360, MAX_RANGE)
+    lidar, goal, vel = _inputs(4)
+    base = enc(lidar, goal, vel)
+    assert not torch.allclose(base, enc(lidar, goal + 1.0, vel))
+    assert not torch.allclose(base, enc(lidar, goal, vel + 1.0))
+
+
+def test_wrong_scan_shape_is_rejected():
+    enc = LidarEncoder(3, 360, MAX_RANGE)
+    with pytest.raises(ValueError, match=r"\[\*B, 3, 360\]"):
+        enc(torch.zeros(2, 3, 180), torch.zeros(2, 2), torch.zeros(2, 2))
+
+
+def test_actor_scale_is_state_independent_and_learnable():
+    torch.manual_seed(0)
+    net = NavigatorActorNet(3, 360, MAX_RANGE, 2, cfg=ModelConfig(init_log_std=-0.5))
+    loc_a, scale_a = net(*_inputs(4, 1, seed=1))
+    loc_b, scale_b = net(*_inputs(4, 1, seed=2))
+    assert loc_a.shape == scale_a.shape == (4, 1, 2)
+    assert not torch.allclose(loc_a, loc_b)
+    assert torch.allclose(scale_a, scale_b)
+    assert torch.allclose(scale_a, torch.full_like(scale_a, torch.exp(torch.tensor(-0.5)).item()))
+    scale_a.sum().backward()
+    assert net.head.log_std.grad is not None and net.head.log_std.grad.abs().sum() > 0
+
+
+def test_critic_has_its_own_encoder():
+    torch.manual_seed(0)
+    actor = NavigatorActorNet(3, 360, MAX_RANGE)
+    critic = NavigatorCriticNet(3, 360, MAX_RANGE)
+    assert not {id(p) for p in actor.parameters()} & {id(p) for p in critic.parameters()}
+    value = critic(*_inputs(2, 5, 1))
+    assert value.shape == (2, 5, 1, 1)
+    value.sum().backward()
+    assert critic.encoder.conv[0].weight.grad.abs().sum() > 0
+    assert actor.encoder.conv[0].weight.grad is None

@@ -1,0 +1,49 @@
+"""tau schedules against their formulas."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from navrl.curriculum import Schedule
+
+
+def test_discrete_three_equal_phases():
+    s = Schedule("discrete", horizon=90)
+    assert [s(i) for i in (0, 29.9, 30, 59, 60, 89, 90, 1000)] == [0, 0, 0.5, 0.5, 1, 1, 1, 1]
+
+
+def test_linear_reaches_one_at_horizon_and_stays():
+    s = Schedule("linear", horizon=300)
+    assert s(0) == 0 and s(150) == pytest.approx(0.5) and s(300) == 1 and s(500) == 1
+
+
+@pytest.mark.parametrize("temperature", [1.0, 5.0])
+def test_sigmoid_formula(temperature):
+    s = Schedule("sigmoid", horizon=100, temperature=temperature)
+    for i in (0, 10, 49, 50, 51, 90, 100):
+        assert s(i) == pytest.approx(1 / (1 + math.exp(-(i - 50) / temperature)))
+    assert s(50) == 0.5
+
+
+def test_authors_sigmoid_is_centred_at_150_with_temperature_5():
+    s = Schedule("sigmoid", horizon=300, center=150, temperature=5.0)
+    for i in (0, 100, 150, 200, 300):
+        assert s(i) == pytest.approx(1 / (1 + math.exp(-(i / 5 - 30))))
+
+
+def test_ladder_is_the_authors_four_levels_100_episodes_apart():
+    s = Schedule("ladder", horizon=400, levels=4)
+    for i in (0, 99, 100, 250, 300, 399, 400, 10_000):
+        assert s(i) == pytest.approx(min(i // 100, 3) / 3)
+
+
+def test_constant_and_bad_parameters():
+    assert Schedule("constant", horizon=1, value=0.3)(123) == 0.3
+    with pytest.raises(ValueError, match="name='cosine'"):
+        Schedule("cosine", horizon=1)
+    with pytest.raises(ValueError, match="horizon=0"):
+        Schedule("linear", horizon=0)
+    with pytest.raises(ValueError, match=r"value=1.5.*\[0, 1\]"):
+        Schedule("constant", horizon=1, value=1.5)

@@ -1,0 +1,99 @@
+"""The loop: tau reaches collector workers, checkpoints resume, the CLI runs end to end."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+import torch
+
+from navrl.training import Trainer
+from navrl.training.checkpoint import CheckpointError
+from tests.training.conftest import TINY, tiny_config
+
+
+@pytest.mark.timeout(300)
+def test_tau_is_seen_inside_each_worker_process(tmp_path):
+    trainer = Trainer(tiny_config("collector.workers=2", "collector.envs_per_worker=3"), tmp_path)
+    collector = trainer._collector(4)
+    seen = []
+    try:
+        for i, data in enumerate(collector):
+            seen.append(data["next", "state", "tau"].reshape(2, 3, -1))  # [workers, envs, T]
+            trainer.tau.set(0.75)
+            collector.update_policy_weights_()
+            if i == 2:
+                break
+    finally:
+        collector.shutdown()
+    first, last = seen[0], seen[-1]
+    assert (first == 0).all()
+    # Every worker's envs picked up 0.75 at their next reset (episodes end within the batches).
+    for worker in range(2):
+        assert (last[worker] == 0.75).any(), f"worker {worker} never saw the new tau"
+    # tau is carried in the collected data too (the policy writes it).
+    assert data["tau"].eq(0.75).all()
+
+
+def test_checkpoint_resume_restores_parameters_and_counters(tmp_path):
+    run = tmp_path / "a"
+    trainer = Trainer(tiny_config("schedule=linear", "schedule.horizon=2"), run)
+    trainer.run()
+    ckpt = run / "checkpoints" / "last.pt"
+    assert ckpt.is_file()
+    resumed = Trainer(tiny_config("schedule=linear", "schedule.horizon=2", f"resume={ckpt}"), tmp_path / "b")
+    assert (resumed.iteration, resumed.frames) == (trainer.iteration, trainer.frames) == (2, 2 * 6 * 16)
+    assert float(resumed.tau.tau) == float(trainer.tau.tau) == 1.0
+    for name, module in trainer.modules.items():
+        for (k, a), (_, b) in zip(module.state_dict().items(), resumed.modules[name].state_dict().items()):
+            assert torch.equal(a, b), (name, k)
+    a = trainer.learner.learners["navigator"].optimizer.state_dict()["state"]
+    b = resumed.learner.learners["navigator"].optimizer.state_dict()["state"]
+    assert all(torch.equal(a[i]["exp_avg"], b[i]["exp_avg"]) for i in a)
+    # Continuing to 3 iterations trains exactly one more.
+    more = Trainer(
+        tiny_config("iterations=3", "schedule=linear", "schedule.horizon=2", f"resume={ckpt}"), tmp_path / "c"
+    )
+    more.run()
+    assert more.iteration == 3
+
+
+def test_corrupt_or_mismatched_checkpoint_is_a_clear_error(tmp_path):
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"not a checkpoint")
+    with pytest.raises(CheckpointError, match="corrupt"):
+        Trainer(tiny_config(f"resume={bad}"), tmp_path / "x")
+    run = tmp_path / "a"
+    Trainer(tiny_config("iterations=1"), run).run()
+    with pytest.raises(CheckpointError, match="does not match this config"):
+        Trainer(tiny_config("model.hidden=64", f"resume={run / 'checkpoints' / 'last.pt'}"), tmp_path / "y")
+    with pytest.raises(CheckpointError, match="does not exist"):
+        Trainer(tiny_config(f"resume={tmp_path / 'nope.pt'}"), tmp_path / "z")
+
+
+@pytest.mark.timeout(300)
+def test_cli_trains_through_hydra_in_a_subprocess(tmp_path):
+    run_dir = tmp_path / "run"
+    env = dict(os.environ, WANDB_MODE="offline")
+    cmd = [
+        sys.executable,
+        "-m",
+        "navrl.cli.train",
+        *[t for t in TINY if not t.startswith("logger")],
+        "logger=csv",
+        "name=clitest",
+        f"hydra.run.dir={run_dir}",
+    ]
+    out = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=280)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert "navrl-train clitest: 2 iterations" in out.stdout
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["iterations"] == 2 and summary["frames"] == 2 * 6 * 16
+    assert 0.0 <= summary["eval_tau1"]["success_rate"] <= 1.0
+    assert (run_dir / "checkpoints" / "last.pt").is_file() and (run_dir / "policy.pt").is_file()
+    assert (run_dir / ".hydra" / "config.yaml").is_file()
+    logs = list((run_dir / "logs").rglob("*.csv"))
+    assert any(p.stem == "navigator/reward" or p.name.endswith("reward.csv") for p in logs), logs

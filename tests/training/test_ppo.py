@@ -1,0 +1,111 @@
+"""Per-group PPO: each loss moves only its own group's (and paradigm's) parameters."""
+
+from __future__ import annotations
+
+import torch
+
+from navrl.training import Trainer
+from navrl.training.ppo import paradigm_parameters
+from tests.training.conftest import tiny_config
+
+
+def _snapshot(module):
+    return [p.detach().clone() for p in module.parameters()]
+
+
+def _changed(module, before):
+    return [not torch.equal(p, q) for p, q in zip(module.parameters(), before)]
+
+
+def _batch(trainer):
+    collector = trainer._collector(1)
+    try:
+        data = next(iter(collector))
+    finally:
+        collector.shutdown()
+    data = data.reshape(-1, data.shape[-1])
+    trainer.learner.compute_advantages(data)
+    return data
+
+
+def test_navigator_loss_moves_only_navigator_parameters(tmp_path):
+    trainer = Trainer(tiny_config(), tmp_path)
+    data = _batch(trainer)
+    mods = trainer.modules
+    before = {name: _snapshot(m) for name, m in mods.items()}
+    trainer.learner._step(trainer.learner.learners["navigator"], data.reshape(-1))
+    assert any(_changed(mods["navigator_actor"], before["navigator_actor"]))
+    assert any(_changed(mods["navigator_critic"], before["navigator_critic"]))
+    for name in ("adversary_actor", "adversary_critic"):
+        assert not any(_changed(mods[name], before[name])), name
+
+
+def test_adversary_paradigm_rows_move_only_that_paradigms_nets(tmp_path):
+    trainer = Trainer(tiny_config(), tmp_path)
+    data = _batch(trainer).reshape(-1)
+    actor = trainer.modules["adversary_actor"]
+    per = {p: [q.detach().clone() for q in paradigm_parameters(actor, p)] for p in range(3)}
+    nav_before = _snapshot(trainer.modules["navigator_actor"])
+    blocking_rows = data[data["state", "paradigm"].reshape(-1) == 1]
+    learner = trainer.learner.learners["adversary"]
+    learner.paradigms = (1,)  # train the blocking adversaries alone
+    trainer.learner._step(learner, blocking_rows)
+    moved = {
+        p: any(not torch.equal(a, b) for a, b in zip(paradigm_parameters(actor, p), per[p])) for p in per
+    }
+    assert moved == {0: False, 1: True, 2: False}
+    assert not any(_changed(trainer.modules["navigator_actor"], nav_before))
+
+
+def test_adversaries_share_parameters_within_a_paradigm_and_differ_across(tmp_path):
+    trainer = Trainer(tiny_config(), tmp_path)
+    actor = trainer.modules["adversary_actor"]
+    p0, p1 = paradigm_parameters(actor, 0), paradigm_parameters(actor, 1)
+    assert len(p0) == len(p1) > 0
+    assert all(a.shape == b.shape for a, b in zip(p0, p1))
+    assert any(not torch.equal(a, b) for a, b in zip(p0, p1)), "independent initialisation"
+    # All adversaries of a row use the row's paradigm net: identical inputs give identical actions.
+    from tensordict import TensorDict
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    obs = TensorDict(
+        {
+            "adversary": TensorDict(
+                {
+                    "observation": TensorDict(
+                        {
+                            "agents": torch.ones(2, 3, 3, 2),
+                            "goal": torch.ones(2, 3, 2),
+                            "velocity": torch.zeros(2, 3, 2),
+                        },
+                        [2, 3],
+                    )
+                },
+                [2, 3],
+            ),
+            "state": TensorDict({"paradigm": torch.tensor([[0], [1]])}, [2]),
+        },
+        [2],
+    )
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        act = actor(obs)["adversary", "action"]
+    assert torch.allclose(act[0, 0], act[0, 1]) and torch.allclose(act[0, 0], act[0, 2])
+    assert not torch.allclose(act[0, 0], act[1, 0])
+
+
+def test_one_update_runs_and_reports_diagnostics(tmp_path):
+    trainer = Trainer(tiny_config(), tmp_path)
+    data = _batch(trainer)
+    ev = trainer.learner.compute_advantages(data)
+    stats = trainer.learner.update(data)
+    assert "navigator/explained_variance" in ev
+    for key in (
+        "navigator/kl_approx",
+        "navigator/clip_fraction",
+        "navigator/entropy",
+        "adversary/p0/loss_objective",
+        "adversary/p2/grad_norm",
+    ):
+        assert key in stats, key
+    adv = data["navigator", "advantage"]
+    assert abs(float(adv.mean())) < 1e-4 and abs(float(adv.std()) - 1) < 1e-3, "normalised"
