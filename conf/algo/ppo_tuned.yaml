@@ -8,7 +8,7 @@ horizon: 64
 gamma: 0.99
 lmbda: 0.95
 minibatch_size: 1024
-epochs: 4
+epochs: 3
 clip_epsilon: 0.2
 lr: 3.0e-4
 entropy_coeff: 1.0e-3

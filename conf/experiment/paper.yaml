@@ -1,5 +1,5 @@
 # @package _global_
-# The paper's setting: mixed paradigms, authors' PPO constants, tau from 0 to 1.
+# The paper's setting: mixed paradigms, the authors' PPO constants, tau from 0 to 1 (discrete).
 name: paper
 iterations: 300
 checkpoint_every: 10
