@@ -47,9 +47,11 @@ def main() -> None:
         "seconds_per_iteration": wall / len(steady),
     }
     print(f"{'frames/iter':>11} {'frames/s':>9} {'s/iter':>7} {'collect':>8} {'gae':>6} {'update':>7}")
+    share = row["share"]
     print(
-        f"{row['frames_per_iteration']:>11} {row['frames_per_s']:>9,.0f} {row['seconds_per_iteration']:>7.2f} "
-        f"{row['share']['collect']:>8.0%} {row['share']['gae']:>6.0%} {row['share']['update']:>7.0%}"
+        f"{row['frames_per_iteration']:>11} {row['frames_per_s']:>9,.0f} "
+        f"{row['seconds_per_iteration']:>7.2f} {share['collect']:>8.0%} {share['gae']:>6.0%} "
+        f"{share['update']:>7.0%}"
     )
     meta = {"torch": torch.__version__, "threads": torch.get_num_threads(), "machine": platform.machine()}
     out = Path(args.out)
