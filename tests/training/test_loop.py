@@ -97,3 +97,17 @@ def test_cli_trains_through_hydra_in_a_subprocess(tmp_path):
     assert (run_dir / ".hydra" / "config.yaml").is_file()
     logs = list((run_dir / "logs").rglob("*.csv"))
     assert any(p.stem == "navigator/reward" or p.name.endswith("reward.csv") for p in logs), logs
+
+
+def test_drlmaca_experiment_trains_shared_policy_without_adversaries(tmp_path):
+    from navrl.config import load, to_train_config
+    from tests.training.conftest import TINY
+
+    cfg = to_train_config(load("train.yaml", ["experiment=drlmaca", *TINY, "scenario.n_navigators=3"]))
+    assert cfg.scenario.layout == "random" and cfg.scenario.n_adversaries == 0
+    trainer = Trainer(cfg, tmp_path)
+    assert set(trainer.modules) == {"navigator_actor", "navigator_critic"}
+    before = [p.detach().clone() for p in trainer.modules["navigator_actor"].parameters()]
+    summary = trainer.run()
+    assert summary["frames"] == 2 * 6 * 16
+    assert any(not torch.equal(a, b) for a, b in zip(before, trainer.modules["navigator_actor"].parameters()))
