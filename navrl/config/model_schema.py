@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from navrl.config.schema import ConfigError
+from navrl.config.schema import fail
 
 ADVERSARY_NETWORKS = ("mlp", "conv")
 
@@ -39,10 +39,6 @@ class ModelConfig:
     adversary_layers: int = 2
 
 
-def _fail(key: str, value: Any, allowed: str) -> None:
-    raise ConfigError(f"invalid config value {key}={value!r}: allowed {allowed}")
-
-
 def _is_int(value: Any) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
 
@@ -63,11 +59,11 @@ def validate_model(cfg: ModelConfig, prefix: str = "model") -> ModelConfig:
     for name in positive:
         value = getattr(cfg, name)
         if not _is_int(value) or value < 1:
-            _fail(f"{prefix}.{name}", value, "an integer >= 1")
+            fail(f"{prefix}.{name}", value, "an integer >= 1")
     for name in ("conv1_padding", "conv2_padding"):
         value = getattr(cfg, name)
         if not _is_int(value) or value < 0:
-            _fail(f"{prefix}.{name}", value, "an integer >= 0")
+            fail(f"{prefix}.{name}", value, "an integer >= 0")
     log_std = cfg.init_log_std
     if (
         isinstance(log_std, bool)
@@ -75,7 +71,7 @@ def validate_model(cfg: ModelConfig, prefix: str = "model") -> ModelConfig:
         or not math.isfinite(log_std)
         or not -10.0 <= log_std <= 5.0
     ):
-        _fail(f"{prefix}.init_log_std", log_std, "a number in [-10.0, 5.0]")
+        fail(f"{prefix}.init_log_std", log_std, "a number in [-10.0, 5.0]")
     if cfg.adversary_network not in ADVERSARY_NETWORKS:
-        _fail(f"{prefix}.adversary_network", cfg.adversary_network, f"one of {list(ADVERSARY_NETWORKS)}")
+        fail(f"{prefix}.adversary_network", cfg.adversary_network, f"one of {list(ADVERSARY_NETWORKS)}")
     return cfg

@@ -144,7 +144,8 @@ class GameConfig:
     seed: int = 0
 
 
-def _fail(key: str, value: Any, allowed: str) -> None:
+def fail(key: str, value: Any, allowed: str) -> None:
+    """Raises the ConfigError every schema uses: key, value and what is allowed."""
     raise ConfigError(f"invalid config value {key}={value!r}: allowed {allowed}")
 
 
@@ -152,23 +153,23 @@ def _check_range(key: str, value: float, low: float, high: float = math.inf, *, 
     ok_low = value > low if low_open else value >= low
     if not (ok_low and value <= high and math.isfinite(value)):
         bracket = "(" if low_open else "["
-        _fail(key, value, f"{bracket}{low}, {high}]")
+        fail(key, value, f"{bracket}{low}, {high}]")
 
 
 def _check_pair(key: str, pair: list[float], low: float, high: float = math.inf) -> None:
     if len(pair) != 2:
-        _fail(key, pair, "a list [low, high] of two numbers")
+        fail(key, pair, "a list [low, high] of two numbers")
     for i, v in enumerate(pair):
         _check_range(f"{key}[{i}]", v, low, high)
     if pair[0] > pair[1]:
-        _fail(key, pair, "low <= high")
+        fail(key, pair, "low <= high")
 
 
 def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
     """Checks every EnvConfig value; raises ConfigError naming the key and allowed range."""
     _check_range(f"{prefix}.dt", cfg.dt, 0.0, 10.0, low_open=True)
     if cfg.max_steps < 1:
-        _fail(f"{prefix}.max_steps", cfg.max_steps, "an integer >= 1")
+        fail(f"{prefix}.max_steps", cfg.max_steps, "an integer >= 1")
     _check_range(f"{prefix}.arena.size", cfg.arena.size, 0.0, low_open=True)
     for i, box in enumerate(cfg.arena.obstacles):
         key = f"{prefix}.arena.obstacles[{i}]"
@@ -184,18 +185,18 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
     _check_range(f"{prefix}.limits.navigator_omega_max", lim.navigator_omega_max, 0.0)
     _check_range(f"{prefix}.limits.adversary_omega_max", lim.adversary_omega_max, 0.0)
     if cfg.lidar.n_beams < 1:
-        _fail(f"{prefix}.lidar.n_beams", cfg.lidar.n_beams, "an integer >= 1")
+        fail(f"{prefix}.lidar.n_beams", cfg.lidar.n_beams, "an integer >= 1")
     if cfg.lidar.n_frames < 1:
-        _fail(f"{prefix}.lidar.n_frames", cfg.lidar.n_frames, "an integer >= 1")
+        fail(f"{prefix}.lidar.n_frames", cfg.lidar.n_frames, "an integer >= 1")
     _check_range(f"{prefix}.lidar.max_range", cfg.lidar.max_range, 0.0, low_open=True)
     agg = cfg.aggressiveness
     _check_pair(f"{prefix}.aggressiveness.max_speed", agg.max_speed, 0.0)
     _check_pair(f"{prefix}.aggressiveness.side", agg.side, 0.0)
     if agg.side[0] <= 0:
-        _fail(f"{prefix}.aggressiveness.side[0]", agg.side[0], "(0, inf]")
+        fail(f"{prefix}.aggressiveness.side[0]", agg.side[0], "(0, inf]")
     _check_pair(f"{prefix}.aggressiveness.rho2", agg.rho2, 0.0)
     if agg.rho2[0] <= 0:
-        _fail(f"{prefix}.aggressiveness.rho2[0]", agg.rho2[0], "(0, inf]")
+        fail(f"{prefix}.aggressiveness.rho2[0]", agg.rho2[0], "(0, inf]")
     _check_range(f"{prefix}.rewards.goal_radius", cfg.rewards.goal_radius, 0.0, low_open=True)
     _check_range(f"{prefix}.rewards.angular_threshold", cfg.rewards.angular_threshold, 0.0)
 
@@ -203,25 +204,25 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
 def validate_scenario(cfg: ScenarioConfig, env: EnvConfig, prefix: str = "scenario") -> None:
     """Checks a ScenarioConfig against the env it will run in."""
     if cfg.layout not in LAYOUTS:
-        _fail(f"{prefix}.layout", cfg.layout, f"one of {list(LAYOUTS)}")
+        fail(f"{prefix}.layout", cfg.layout, f"one of {list(LAYOUTS)}")
     _check_range(f"{prefix}.tau", cfg.tau, 0.0, 1.0)
     half = env.arena.size / 2
     _check_range(f"{prefix}.wall_margin", cfg.wall_margin, 0.0, half, low_open=True)
     _check_range(f"{prefix}.min_spacing", cfg.min_spacing, 0.0)
     if cfg.layout == "adversarial":
         if not cfg.paradigms:
-            _fail(f"{prefix}.paradigms", cfg.paradigms, f"a non-empty subset of {list(PARADIGMS)}")
+            fail(f"{prefix}.paradigms", cfg.paradigms, f"a non-empty subset of {list(PARADIGMS)}")
         for i, p in enumerate(cfg.paradigms):
             if p not in PARADIGMS:
-                _fail(f"{prefix}.paradigms[{i}]", p, f"one of {list(PARADIGMS)}")
+                fail(f"{prefix}.paradigms[{i}]", p, f"one of {list(PARADIGMS)}")
         if cfg.n_navigators != 1:
-            _fail(f"{prefix}.n_navigators", cfg.n_navigators, "1 in the adversarial layout")
+            fail(f"{prefix}.n_navigators", cfg.n_navigators, "1 in the adversarial layout")
         if cfg.n_adversaries < 1:
-            _fail(f"{prefix}.n_adversaries", cfg.n_adversaries, "an integer >= 1 (adversarial)")
+            fail(f"{prefix}.n_adversaries", cfg.n_adversaries, "an integer >= 1 (adversarial)")
         room = env.arena.size - 2 * cfg.wall_margin
         _check_pair(f"{prefix}.goal_distance", cfg.goal_distance, 0.0, room)
         if cfg.goal_distance[0] <= 0:
-            _fail(f"{prefix}.goal_distance[0]", cfg.goal_distance[0], f"(0, {room}]")
+            fail(f"{prefix}.goal_distance[0]", cfg.goal_distance[0], f"(0, {room}]")
         _check_pair(f"{prefix}.chase_radius", cfg.chase_radius, 0.0, room)
         _check_pair(f"{prefix}.block_radius", cfg.block_radius, 0.0, room)
         _check_range(f"{prefix}.block_spread", cfg.block_spread, 0.0, math.pi)
@@ -229,11 +230,11 @@ def validate_scenario(cfg: ScenarioConfig, env: EnvConfig, prefix: str = "scenar
         _check_range(f"{prefix}.cross_spread", cfg.cross_spread, 0.0, room)
     else:
         if cfg.n_adversaries != 0:
-            _fail(f"{prefix}.n_adversaries", cfg.n_adversaries, f"0 in the {cfg.layout} layout")
+            fail(f"{prefix}.n_adversaries", cfg.n_adversaries, f"0 in the {cfg.layout} layout")
         if cfg.layout == "swap6" and cfg.n_navigators != 6:
-            _fail(f"{prefix}.n_navigators", cfg.n_navigators, "6 in the swap6 layout")
+            fail(f"{prefix}.n_navigators", cfg.n_navigators, "6 in the swap6 layout")
         if cfg.n_navigators < 1:
-            _fail(f"{prefix}.n_navigators", cfg.n_navigators, "an integer >= 1")
+            fail(f"{prefix}.n_navigators", cfg.n_navigators, "an integer >= 1")
         if cfg.layout == "circle":
             _check_range(
                 f"{prefix}.circle_radius",
@@ -243,7 +244,7 @@ def validate_scenario(cfg: ScenarioConfig, env: EnvConfig, prefix: str = "scenar
                 low_open=True,
             )
         if cfg.layout == "swap6" and half - cfg.wall_margin < 8.0:
-            _fail("env.arena.size", env.arena.size, ">= 16 + 2*scenario.wall_margin for swap6")
+            fail("env.arena.size", env.arena.size, ">= 16 + 2*scenario.wall_margin for swap6")
 
 
 def validate(cfg: GameConfig) -> GameConfig:
@@ -251,9 +252,9 @@ def validate(cfg: GameConfig) -> GameConfig:
     validate_env(cfg.env)
     validate_scenario(cfg.scenario, cfg.env)
     if cfg.num_envs < 1:
-        _fail("num_envs", cfg.num_envs, "an integer >= 1")
+        fail("num_envs", cfg.num_envs, "an integer >= 1")
     if not (cfg.device == "cpu" or cfg.device.startswith(("cuda", "mps"))):
-        _fail("device", cfg.device, "'cpu', 'cuda', 'cuda:N' or 'mps'")
+        fail("device", cfg.device, "'cpu', 'cuda', 'cuda:N' or 'mps'")
     return cfg
 
 

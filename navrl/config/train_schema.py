@@ -6,10 +6,10 @@ from dataclasses import dataclass, field
 
 from navrl.config.model_schema import ModelConfig, validate_model
 from navrl.config.schema import (
-    ConfigError,
     EnvConfig,
     GameConfig,
     ScenarioConfig,
+    fail,
     validate,
 )
 
@@ -112,10 +112,6 @@ class TrainConfig:
         )
 
 
-def _fail(key: str, value, allowed: str) -> None:
-    raise ConfigError(f"invalid config value {key}={value!r}: allowed {allowed}")
-
-
 def validate_train(cfg: TrainConfig) -> TrainConfig:
     """Validates every group of a TrainConfig (raises ConfigError naming the key)."""
     validate(cfg.game())
@@ -124,17 +120,17 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
 
     s = cfg.schedule
     if s.name not in SCHEDULES:
-        _fail("schedule.name", s.name, f"one of {list(SCHEDULES)}")
+        fail("schedule.name", s.name, f"one of {list(SCHEDULES)}")
     if s.unit not in SCHEDULE_UNITS:
-        _fail("schedule.unit", s.unit, f"one of {list(SCHEDULE_UNITS)}")
+        fail("schedule.unit", s.unit, f"one of {list(SCHEDULE_UNITS)}")
     if not s.horizon > 0:
-        _fail("schedule.horizon", s.horizon, "(0, inf)")
+        fail("schedule.horizon", s.horizon, "(0, inf)")
     if not s.temperature > 0:
-        _fail("schedule.temperature", s.temperature, "(0, inf)")
+        fail("schedule.temperature", s.temperature, "(0, inf)")
     if not 0 <= s.value <= 1:
-        _fail("schedule.value", s.value, "[0, 1]")
+        fail("schedule.value", s.value, "[0, 1]")
     if s.levels < 2:
-        _fail("schedule.levels", s.levels, "an integer >= 2")
+        fail("schedule.levels", s.levels, "an integer >= 2")
     a = cfg.algo
     for key, value, low in (
         ("horizon", a.horizon, 1),
@@ -142,37 +138,37 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
         ("epochs", a.epochs, 1),
     ):
         if value < low:
-            _fail(f"algo.{key}", value, f"an integer >= {low}")
+            fail(f"algo.{key}", value, f"an integer >= {low}")
     for key, value in (("gamma", a.gamma), ("lmbda", a.lmbda)):
         if not 0 <= value <= 1:
-            _fail(f"algo.{key}", value, "[0, 1]")
+            fail(f"algo.{key}", value, "[0, 1]")
     for key, value in (("clip_epsilon", a.clip_epsilon), ("lr", a.lr)):
         if not value > 0:
-            _fail(f"algo.{key}", value, "(0, inf)")
+            fail(f"algo.{key}", value, "(0, inf)")
     for key, value in (
         ("entropy_coeff", a.entropy_coeff),
         ("critic_coeff", a.critic_coeff),
         ("max_grad_norm", a.max_grad_norm),
     ):
         if value < 0:
-            _fail(f"algo.{key}", value, "[0, inf)")
+            fail(f"algo.{key}", value, "[0, inf)")
     if a.minibatch_size > cfg.frames_per_iteration:
-        _fail(
+        fail(
             "algo.minibatch_size",
             a.minibatch_size,
             f"<= frames per iteration ({cfg.frames_per_iteration} = workers x envs x horizon)",
         )
     c = cfg.collector
     if c.workers < 1:
-        _fail("collector.workers", c.workers, "an integer >= 1")
+        fail("collector.workers", c.workers, "an integer >= 1")
     if c.envs_per_worker < 1:
-        _fail("collector.envs_per_worker", c.envs_per_worker, "an integer >= 1")
+        fail("collector.envs_per_worker", c.envs_per_worker, "an integer >= 1")
     if cfg.logger.backend not in LOGGERS:
-        _fail("logger.backend", cfg.logger.backend, f"one of {list(LOGGERS)}")
+        fail("logger.backend", cfg.logger.backend, f"one of {list(LOGGERS)}")
     if cfg.iterations < 1:
-        _fail("iterations", cfg.iterations, "an integer >= 1")
+        fail("iterations", cfg.iterations, "an integer >= 1")
     if cfg.checkpoint_every < 1:
-        _fail("checkpoint_every", cfg.checkpoint_every, "an integer >= 1")
+        fail("checkpoint_every", cfg.checkpoint_every, "an integer >= 1")
     if cfg.threads < 0:
-        _fail("threads", cfg.threads, "an integer >= 0")
+        fail("threads", cfg.threads, "an integer >= 0")
     return cfg
