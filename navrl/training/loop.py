@@ -29,6 +29,7 @@ from navrl.training.curriculum_tau import CurriculumTau
 from navrl.training.evaluate import evaluate_policy
 from navrl.training.loggers import make_logger
 from navrl.training.metrics import batch_metrics
+from navrl.training.plots import plot_training_curves
 from navrl.training.ppo import PPOLearner
 
 
@@ -175,6 +176,8 @@ class Trainer:
         summary = self.summarize(time.perf_counter() - start)
         self.export_policy(self.run_dir / "policy.pt")
         (self.run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+        if self.history:
+            plot_training_curves(self.history, self.run_dir / "curves.png", title=self.cfg.name)
         return summary
 
     def summarize(self, wall_s: float) -> dict[str, Any]:

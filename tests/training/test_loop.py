@@ -95,6 +95,7 @@ def test_cli_trains_through_hydra_in_a_subprocess(tmp_path):
     assert 0.0 <= summary["eval_tau1"]["success_rate"] <= 1.0
     assert (run_dir / "checkpoints" / "last.pt").is_file() and (run_dir / "policy.pt").is_file()
     assert (run_dir / ".hydra" / "config.yaml").is_file()
+    assert (run_dir / "curves.png").stat().st_size > 10_000
     logs = list((run_dir / "logs").rglob("*.csv"))
     assert any(p.stem == "navigator/reward" or p.name.endswith("reward.csv") for p in logs), logs
 
@@ -111,3 +112,24 @@ def test_drlmaca_experiment_trains_shared_policy_without_adversaries(tmp_path):
     summary = trainer.run()
     assert summary["frames"] == 2 * 6 * 16
     assert any(not torch.equal(a, b) for a, b in zip(before, trainer.modules["navigator_actor"].parameters()))
+
+
+def test_exported_policy_reloads_with_identical_actions(tmp_path):
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    from navrl.training.pretrained import load_policy
+    from tests.conftest import make_env
+
+    trainer = Trainer(tiny_config("iterations=1"), tmp_path)
+    trainer.run()
+    actors, cfg = load_policy(tmp_path / "policy.pt")
+    assert set(actors) == {"navigator_actor", "adversary_actor"} and cfg.name == trainer.cfg.name
+    td = make_env("mixed", num_envs=4, seed=3).reset()
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        for name, module in actors.items():
+            a = module(td.clone())
+            b = trainer.modules[name](td.clone())
+            group = name.split("_")[0]
+            assert torch.equal(a[group, "action"], b[group, "action"]), name
+    with pytest.raises(CheckpointError, match="no shipped policy 'nope'"):
+        load_policy("nope")

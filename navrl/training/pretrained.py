@@ -1,0 +1,48 @@
+"""Shipped and exported policies: actors only, rebuilt from the config they were trained with."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import torch
+from omegaconf import OmegaConf
+
+from navrl.config.schema import PARADIGMS
+from navrl.config.train_schema import TrainConfig, validate_train
+from navrl.game import NavigationGame
+from navrl.models.builders import make_adversary_actor, make_navigator_actor
+from navrl.training.checkpoint import CheckpointError, load_checkpoint, load_modules
+
+PRETRAINED_DIR = Path(__file__).resolve().parents[1] / "pretrained"
+
+
+def available() -> list[str]:
+    """Names of the policies shipped in ``navrl/pretrained``."""
+    return sorted(p.stem for p in PRETRAINED_DIR.glob("*.pt"))
+
+
+def load_policy(name_or_path: str | Path) -> tuple[dict[str, torch.nn.Module], TrainConfig]:
+    """Actors of a shipped name (``navrl_discrete``) or a ``policy.pt`` path, and their config.
+
+    Returns ``({"navigator_actor": ..., "adversary_actor": ...}, config)``; adversaries are absent
+    for multi-robot policies.
+    """
+    path = Path(name_or_path)
+    if not path.suffix:
+        path = PRETRAINED_DIR / f"{name_or_path}.pt"
+        if not path.is_file():
+            raise CheckpointError(f"no shipped policy {str(name_or_path)!r}; available: {available()}")
+    payload = load_checkpoint(path)
+    cfg = validate_train(
+        OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(TrainConfig), payload["config"]))
+    )
+    probe = NavigationGame(dataclasses.replace(cfg.game(), num_envs=1))
+    obs, act = probe.full_observation_spec, probe.full_action_spec
+    actors: dict[str, torch.nn.Module] = {"navigator_actor": make_navigator_actor(obs, act, cfg.model)}
+    if probe.n_adversaries:
+        actors["adversary_actor"] = make_adversary_actor(obs, act, cfg.model, len(PARADIGMS))
+    load_modules(actors, payload["modules"], str(path))
+    for module in actors.values():
+        module.eval()
+    return actors, cfg
