@@ -17,6 +17,12 @@ def make_logger(cfg: LoggerConfig, run_dir: Path, experiment: str, config=None) 
     if cfg.backend == "csv":
         return CSVLogger(exp_name=experiment, log_dir=str(run_dir / "logs"))
     if cfg.backend == "tensorboard":
+        try:
+            import tensorboard  # noqa: F401
+        except ImportError as err:
+            raise RuntimeError(
+                "logger=tensorboard needs the tensorboard package: pip install 'navrl[tensorboard]'"
+            ) from err
         from torchrl.record.loggers import TensorboardLogger
 
         return TensorboardLogger(exp_name=experiment, log_dir=str(run_dir / "logs"))

@@ -133,3 +133,14 @@ def test_exported_policy_reloads_with_identical_actions(tmp_path):
             assert torch.equal(a[group, "action"], b[group, "action"]), name
     with pytest.raises(CheckpointError, match="no shipped policy 'nope'"):
         load_policy("nope")
+
+
+@pytest.mark.timeout(300)
+def test_wandb_logger_goes_offline_without_an_account(tmp_path, monkeypatch):
+    monkeypatch.delenv("WANDB_MODE", raising=False)
+    monkeypatch.delenv("WANDB_API_KEY", raising=False)
+    monkeypatch.setenv("WANDB_DIR", str(tmp_path))
+    monkeypatch.setenv("WANDB_SILENT", "true")
+    trainer = Trainer(tiny_config("iterations=1", "logger=wandb"), tmp_path)
+    trainer.run()
+    assert list(tmp_path.rglob("offline-run-*")), "an offline wandb run directory"
