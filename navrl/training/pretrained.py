@@ -17,6 +17,36 @@ from navrl.training.checkpoint import CheckpointError, load_checkpoint, load_mod
 PRETRAINED_DIR = Path(__file__).resolve().parents[1] / "pretrained"
 
 
+def ship(run_dir: str | Path, name: str, dest: str | Path = PRETRAINED_DIR) -> list[Path]:
+    """Copies a finished run's actors, config, overrides, summary and curves into ``dest`` as
+    ``<name>.*`` (what ``navrl/pretrained`` holds; actors only, no critics or optimisers)."""
+    import csv
+    import shutil
+
+    run_dir, dest = Path(run_dir), Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    out = [dest / f"{name}.pt"]
+    shutil.copyfile(run_dir / "policy.pt", out[0])
+    for src, suffix in (
+        (".hydra/config.yaml", ".config.yaml"),
+        (".hydra/overrides.yaml", ".overrides.yaml"),
+        ("summary.json", ".summary.json"),
+        ("curves.png", ".curves.png"),
+    ):
+        if (run_dir / src).is_file():
+            out.append(dest / f"{name}{suffix}")
+            shutil.copyfile(run_dir / src, out[-1])
+    history = load_checkpoint(run_dir / "checkpoints" / "last.pt").get("history", [])
+    if history:
+        out.append(dest / f"{name}.history.csv")
+        keys = sorted({k for h in history for k in h})
+        with out[-1].open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=keys)
+            writer.writeheader()
+            writer.writerows(history)
+    return out
+
+
 def available() -> list[str]:
     """Names of the policies shipped in ``navrl/pretrained``."""
     return sorted(p.stem for p in PRETRAINED_DIR.glob("*.pt"))
