@@ -133,6 +133,14 @@ def test_exported_policy_reloads_with_identical_actions(tmp_path):
             assert torch.equal(a[group, "action"], b[group, "action"]), name
     with pytest.raises(CheckpointError, match="no shipped policy 'nope'"):
         load_policy("nope")
+    from navrl.training.pretrained import ship
+
+    files = ship(tmp_path, "tiny", tmp_path / "ship")
+    names = {p.name for p in files}
+    assert {"tiny.pt", "tiny.summary.json", "tiny.curves.png", "tiny.history.csv"} <= names
+    assert (tmp_path / "ship" / "tiny.pt").stat().st_size < 20e6
+    reloaded, _ = load_policy(tmp_path / "ship" / "tiny.pt")
+    assert set(reloaded) == set(actors)
 
 
 @pytest.mark.timeout(300)
