@@ -1,0 +1,10 @@
+- algo=ppo_tuned
+- schedule=discrete
+- schedule.horizon=450
+- iterations=700
+- checkpoint_every=10
+- collector.envs_per_worker=64
+- algo.horizon=64
+- algo.epochs=3
+- eval_episodes=200
+- name=discrete_tuned
