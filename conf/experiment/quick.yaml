@@ -1,5 +1,6 @@
 # @package _global_
-# A few minutes on 2 cores, end to end: collection, per-group PPO, curriculum, checkpoints, eval.
+# A few minutes on 2 cores, end to end: collection, per-group PPO, curriculum (tau 0 then 0.5),
+# checkpoints, evaluation against tau=0 and tau=1 adversaries.
 defaults:
   - override /algo: ppo_tuned
 
@@ -8,7 +9,7 @@ iterations: 24
 checkpoint_every: 8
 eval_episodes: 50
 schedule:
-  horizon: 24
+  horizon: 36
 collector:
   envs_per_worker: 32
 algo:

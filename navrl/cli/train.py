@@ -18,20 +18,19 @@ def main(cfg: DictConfig) -> float:
 
     run_dir = HydraConfig.get().runtime.output_dir
     summary = Trainer(to_train_config(cfg), run_dir).run()
-    ev = summary["eval_tau1"]
+    ev, ev0 = summary["eval_tau1"], summary["eval_tau0"]
     print(
         f"\nnavrl-train {summary['name']}: {summary['iterations']} iterations, "
         f"{summary['frames']:,} frames in {summary['wall_s']:.0f} s "
         f"({summary['mean_frames_per_s']:,.0f} frames/s)"
     )
-    print(f"{'vs tau=1':<10} {'success':>8}")
-    for key, value in ev.items():
+    print(f"{'success':<10} {'vs tau=0':>9} {'vs tau=1':>9}")
+    for key in ev:
         if key.endswith("success_rate"):
-            print(
-                f"{key.removesuffix('/success_rate').removesuffix('success_rate') or 'all':<10} {value:>8.1%}"
-            )
+            label = key.removesuffix("success_rate").removesuffix("/") or "all"
+            print(f"{label:<10} {ev0[key]:>9.1%} {ev[key]:>9.1%}")
     print(
-        f"collision {ev['collision_rate']:.1%}  timeout {ev['timeout_rate']:.1%}  "
+        f"vs tau=1: collision {ev['collision_rate']:.1%}  timeout {ev['timeout_rate']:.1%}  "
         f"aborted by adversaries {ev['aborted_rate']:.1%}"
     )
     print(f"run dir: {run_dir}\n{json.dumps({'final_tau': summary['final_tau']})}")

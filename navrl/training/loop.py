@@ -185,14 +185,17 @@ class Trainer:
         collects the run's figures."""
         navigator = self.modules["navigator_actor"]
         adversary = self.modules.get("adversary_actor")
-        result = evaluate_policy(
-            self.cfg.game(),
-            navigator,
-            adversary,
-            tau=1.0,
-            episodes_per_paradigm=self.cfg.eval_episodes,
-            seed=self.cfg.seed + 777,
-        )
+        results = {
+            tau: evaluate_policy(
+                self.cfg.game(),
+                navigator,
+                adversary,
+                tau=tau,
+                episodes_per_paradigm=self.cfg.eval_episodes,
+                seed=self.cfg.seed + 777,
+            )
+            for tau in (0.0, 1.0)
+        }
         fps = [h["frames_per_s"] for h in self.history]
         return {
             "name": self.cfg.name,
@@ -201,7 +204,8 @@ class Trainer:
             "wall_s": wall_s,
             "mean_frames_per_s": sum(fps) / len(fps) if fps else 0.0,
             "final_tau": float(self.tau.tau),
-            "eval_tau1": result,
+            "eval_tau0": results[0.0],
+            "eval_tau1": results[1.0],
             "last_train_success_rate": self.history[-1].get("success_rate") if self.history else None,
         }
 
