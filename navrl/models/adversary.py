@@ -18,7 +18,7 @@ from torch import Tensor, nn
 
 from navrl.config.model_schema import ModelConfig, validate_model
 from navrl.models.heads import GaussianHead, ValueHead
-from navrl.models.navigator import conv_out_len
+from navrl.models.navigator import fig2_conv_lengths, fig2_convs
 
 
 def _mlp(in_features: int, hidden: int, layers: int) -> nn.Sequential:
@@ -75,23 +75,10 @@ class AdversaryConv(nn.Module):
         if goal_dim != point_dim:
             raise ValueError(f"the conv adversary needs goal_dim == point_dim, got {goal_dim}, {point_dim}")
         self.n_points, self.point_dim = int(n_others) + 1, int(point_dim)
-        l1 = conv_out_len(self.n_points, cfg.conv1_kernel, cfg.conv1_stride, cfg.conv1_padding)
-        l2 = conv_out_len(l1, cfg.conv2_kernel, cfg.conv2_stride, cfg.conv2_padding)
-        if l1 < 1 or l2 < 1:
-            raise ValueError(
-                f"{self.n_points} points (N-1 agents + goal) are too few for the conv adversary "
-                f"(lengths {self.n_points} -> {l1} -> {l2}): use model.adversary_network=mlp or "
-                "smaller model.conv1_kernel/conv2_kernel"
-            )
-        c = cfg.conv_channels
-        self.conv = nn.Sequential(
-            nn.Conv1d(point_dim, c, cfg.conv1_kernel, cfg.conv1_stride, cfg.conv1_padding),
-            nn.ReLU(),
-            nn.Conv1d(c, c, cfg.conv2_kernel, cfg.conv2_stride, cfg.conv2_padding),
-            nn.ReLU(),
-            nn.Flatten(),
-        )
-        self.flat_features = c * l2
+        hint = "use model.adversary_network=mlp or smaller model.conv1_kernel/conv2_kernel"
+        what = f"{self.n_points} points (N-1 agents + goal)"
+        self.conv = nn.Sequential(*fig2_convs(point_dim, cfg))
+        self.flat_features = cfg.conv_channels * fig2_conv_lengths(self.n_points, cfg, what, hint)
         self.out_features = cfg.adversary_hidden
         self.fc = _mlp(self.flat_features + velocity_dim, cfg.adversary_hidden, cfg.adversary_layers)
 

@@ -24,16 +24,31 @@ def conv_out_len(length: int, kernel: int, stride: int, padding: int) -> int:
     return (length + 2 * padding - kernel) // stride + 1
 
 
-def lidar_features(n_beams: int, cfg: ModelConfig) -> int:
-    """Number of features after the two convs and the flatten (2880 for 360 beams, 32 channels)."""
-    l1 = conv_out_len(n_beams, cfg.conv1_kernel, cfg.conv1_stride, cfg.conv1_padding)
+def fig2_conv_lengths(length: int, cfg: ModelConfig, what: str, hint: str) -> int:
+    """Sequence length after Fig. 2's two convs on ``length`` samples; a clear error if none is left."""
+    l1 = conv_out_len(length, cfg.conv1_kernel, cfg.conv1_stride, cfg.conv1_padding)
     l2 = conv_out_len(l1, cfg.conv2_kernel, cfg.conv2_stride, cfg.conv2_padding)
     if l1 < 1 or l2 < 1:
-        raise ValueError(
-            f"{n_beams} LIDAR beams are too few for the conv trunk (lengths {n_beams} -> {l1} -> {l2}):"
-            " lower model.conv1_kernel/conv2_kernel or the strides"
-        )
-    return cfg.conv_channels * l2
+        raise ValueError(f"{what} are too few for the conv trunk (lengths {length} -> {l1} -> {l2}): {hint}")
+    return l2
+
+
+def fig2_convs(in_channels: int, cfg: ModelConfig) -> list[nn.Module]:
+    """Fig. 2's conv pair: Conv1d(in->C) -> ReLU -> Conv1d(C->C) -> ReLU -> Flatten (``model.conv*``)."""
+    c = cfg.conv_channels
+    return [
+        nn.Conv1d(in_channels, c, cfg.conv1_kernel, cfg.conv1_stride, cfg.conv1_padding),
+        nn.ReLU(),
+        nn.Conv1d(c, c, cfg.conv2_kernel, cfg.conv2_stride, cfg.conv2_padding),
+        nn.ReLU(),
+        nn.Flatten(),
+    ]
+
+
+def lidar_features(n_beams: int, cfg: ModelConfig) -> int:
+    """Number of features after the two convs and the flatten (2880 for 360 beams, 32 channels)."""
+    hint = "lower model.conv1_kernel/conv2_kernel or the strides"
+    return cfg.conv_channels * fig2_conv_lengths(n_beams, cfg, f"{n_beams} LIDAR beams", hint)
 
 
 class LidarEncoder(nn.Module):
@@ -54,15 +69,8 @@ class LidarEncoder(nn.Module):
         self.n_frames, self.n_beams, self.max_range = int(n_frames), int(n_beams), float(max_range)
         self.out_features = cfg.hidden
         self.flat_features = lidar_features(n_beams, cfg)
-        c = cfg.conv_channels
         self.conv = nn.Sequential(
-            nn.Conv1d(n_frames, c, cfg.conv1_kernel, cfg.conv1_stride, cfg.conv1_padding),
-            nn.ReLU(),
-            nn.Conv1d(c, c, cfg.conv2_kernel, cfg.conv2_stride, cfg.conv2_padding),
-            nn.ReLU(),
-            nn.Flatten(),
-            nn.Linear(self.flat_features, cfg.lidar_fc),
-            nn.ReLU(),
+            *fig2_convs(n_frames, cfg), nn.Linear(self.flat_features, cfg.lidar_fc), nn.ReLU()
         )
         self.fc = nn.Sequential(nn.Linear(cfg.lidar_fc + extra_dim, cfg.hidden), nn.ReLU())
 
