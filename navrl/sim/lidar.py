@@ -7,7 +7,6 @@ the distance (m) to the nearest surface hit, clipped to ``max_range``; a sensor 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import torch
 from torch import Tensor
@@ -105,10 +104,3 @@ def lidar_scan(
         )
         walls = torch.minimum(walls, boxes.amin(dim=-2))
     return walls.clamp_max(max_range)
-
-
-def make_lidar(compile: bool = False) -> Callable[..., Tensor]:
-    """Returns :func:`lidar_scan`, compiled with ``torch.compile`` when asked."""
-    if not compile:
-        return lidar_scan
-    return torch.compile(lidar_scan, dynamic=False, fullgraph=True)

@@ -11,7 +11,7 @@ import torch
 
 from navrl.sim.geometry import box_corners, square_half
 from navrl.sim.layouts import Arena, Obstacles
-from navrl.sim.lidar import beam_angles, lidar_scan, make_lidar
+from navrl.sim.lidar import beam_angles, lidar_scan
 from navrl.sim.world import World
 
 PI = math.pi
@@ -321,13 +321,12 @@ def test_vectorised_scan_matches_shapely_with_obstacles():
 # ------------------------------------------------------------------------------------------ compiled
 
 
-@pytest.mark.slow
-def test_compiled_lidar_matches_eager():
+def test_world_scan_equals_lidar_scan_on_others():
+    # World.scan builds each sensor's "every other agent" box set; the compiled path is checked
+    # end to end in tests/game (compiled step vs eager step).
     gen = torch.Generator().manual_seed(2)
     pose, half = random_agents(gen, 4, 3, 2.5, torch.float32)
     w = world(arena_half=3.0, n_beams=32)
-    assert make_lidar(False) is lidar_scan
-    compiled = make_lidar(True)
     others = torch.tensor([[1, 2], [0, 2], [0, 1]])
     args = (
         pose,
@@ -339,5 +338,4 @@ def test_compiled_lidar_matches_eager():
         3.0,
         MAX_RANGE,
     )
-    torch.testing.assert_close(compiled(*args), lidar_scan(*args), atol=1e-5, rtol=1e-5)
     torch.testing.assert_close(lidar_scan(*args), w.scan(pose, half, 3))
