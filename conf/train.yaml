@@ -9,6 +9,7 @@ defaults:
   - logger: csv
   - _self_
   - experiment: null
+  - ablation: null  # a row of the ablation study (conf/ablation/, with experiment=ablation)
 
 name: default
 seed: 0
