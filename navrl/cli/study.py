@@ -1,4 +1,4 @@
-"""``navrl-study``: robustness studies (``navrl-study sensitivity controllers=[...] scenario=chasing``)."""
+"""``navrl-study``: robustness studies: ``navrl-study sensitivity|ablation|best_response key=value ...``."""
 
 from __future__ import annotations
 
@@ -28,8 +28,7 @@ def _rewrite_argv(argv: list[str]) -> list[str]:
 @hydra.main(config_path=str(CONF_DIR), config_name="study", version_base=None)
 def _main(cfg: DictConfig) -> None:
     from navrl.config.study_schema import StudyConfig, validate_study
-    from navrl.evaluation.report import markdown_table
-    from navrl.evaluation.sensitivity import run_sensitivity
+    from navrl.studies import run_study
 
     run_dir = HydraConfig.get().runtime.output_dir
     try:
@@ -37,19 +36,11 @@ def _main(cfg: DictConfig) -> None:
             OmegaConf.structured(StudyConfig), {k: v for k, v in cfg.items() if k != "hydra"}
         )
         study = validate_study(OmegaConf.to_object(merged))
-        records = run_sensitivity(study, study.selected_sweep, run_dir)
+        summary = run_study(study, run_dir)
     except ConfigError as err:
         print(f"navrl-study: {err}", file=sys.stderr)
         sys.exit(2)
-    for parameter in dict.fromkeys(r["parameter"] for r in records):
-        print(f"\n## {parameter}")
-        rows = [
-            {**r, "scenario": f"{r['scenario']} {parameter}={r['value']:g}"}
-            for r in records
-            if r["parameter"] == parameter
-        ]
-        print(markdown_table(rows))
-    print(f"\nsensitivity.json and figures in {run_dir}")
+    print(f"\n{summary}\n\nresults and figures in {run_dir}")
 
 
 def main() -> None:
