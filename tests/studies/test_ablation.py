@@ -1,0 +1,125 @@
+"""The ablation study: aggregation over seeds against hand-computed values, and a tiny real sweep
+(navrl-train -m with two rows) read and evaluated by `navrl-study ablation` through the CLI."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from navrl.studies.ablation import ALL, AblationRun, aggregate, bootstrap_seed_means, config_difference
+from tests.training.conftest import TINY
+
+
+def run(row: str, seed: int, counts: dict[str, tuple[int, int]], config=None) -> AblationRun:
+    return AblationRun(row, seed, Path(f"/x/{row}/{seed}"), config or {"seed": seed}, counts=counts)
+
+
+def test_row_success_is_the_mean_over_seeds_and_delta_is_against_the_reference():
+    runs = [
+        run("reference", 0, {"chasing": (50, 100), "blocking": (30, 100)}),
+        run("reference", 1, {"chasing": (70, 100), "blocking": (10, 100)}),
+        run("linear", 0, {"chasing": (10, 50), "blocking": (0, 50)}, {"schedule": {"name": "linear"}}),
+        run("linear", 1, {"chasing": (20, 50), "blocking": (5, 50)}, {"schedule": {"name": "linear"}}),
+    ]
+    records = aggregate(runs, ["chasing", "blocking"], "reference", samples=4000, seed=1)
+    ref, lin = records
+    assert [r["row"] for r in records] == ["reference", "linear"]
+    assert ref["chasing/success_rate"] == pytest.approx(0.6)  # (0.5 + 0.7) / 2
+    assert ref["blocking/success_rate"] == pytest.approx(0.2)
+    assert ref[f"{ALL}/per_seed"] == pytest.approx([0.4, 0.4])  # pooled per seed: 80/200 each
+    assert lin[f"{ALL}/per_seed"] == pytest.approx([0.1, 0.25])
+    assert lin[f"{ALL}/success_rate"] == pytest.approx(0.175)
+    assert lin[f"{ALL}/delta"] == pytest.approx(0.175 - 0.4)
+    lo, hi = lin[f"{ALL}/delta_ci"]
+    assert lo < -0.225 < hi and hi < 0  # a clear drop: the CI excludes 0
+    for r in records:
+        for column in ("chasing", "blocking", ALL):
+            lo, hi = r[f"{column}/success_rate_ci"]
+            assert lo <= r[f"{column}/success_rate"] <= hi
+    assert "delta" not in " ".join(k for k in ref if k.startswith(ALL + "/delta"))
+    assert lin["changes"] == "schedule.name=linear"
+
+
+def test_the_bootstrap_widens_with_the_spread_between_seeds():
+    rng = np.random.default_rng(0)
+    same = bootstrap_seed_means(np.array([[50, 100], [50, 100], [50, 100]]), 4000, rng)
+    spread = bootstrap_seed_means(np.array([[10, 100], [50, 100], [90, 100]]), 4000, rng)
+    assert same.mean() == pytest.approx(0.5, abs=0.01) and spread.mean() == pytest.approx(0.5, abs=0.02)
+    assert np.std(spread) > 3 * np.std(same)
+
+
+def test_config_difference_leaves_out_seeds_and_bookkeeping():
+    ref = {"seed": 0, "name": "a", "algo": {"lr": 1e-4, "epochs": 3}, "logger": {"name": "csv"}}
+    other = {"seed": 2, "name": "b", "algo": {"lr": 5e-5, "epochs": 3}, "logger": {"name": "none"}}
+    assert config_difference(other, ref) == "algo.lr=5e-05"
+    assert config_difference(ref, ref) == "-"
+
+
+def _cli(args: list[str], cwd: Path, timeout: int = 170) -> subprocess.CompletedProcess:
+    env = dict(os.environ, OMP_NUM_THREADS="1", WANDB_MODE="offline")
+    return subprocess.run(
+        [sys.executable, "-m", *args], capture_output=True, text=True, env=env, timeout=timeout, cwd=cwd
+    )
+
+
+@pytest.mark.timeout(240)
+def test_a_tiny_ablation_sweep_is_read_and_evaluated_through_the_cli(tmp_path):
+    sweep = tmp_path / "sweep"
+    tiny = [t for t in TINY if not t.startswith(("iterations", "eval_episodes"))]
+    train = _cli(
+        [
+            "navrl.cli.train",
+            "-m",
+            *tiny,
+            "experiment=ablation",
+            "iterations=1",
+            "eval_episodes=2",
+            "ablation=reference,discrete",
+            "seed=0",
+            f"hydra.sweep.dir={sweep}",
+        ],
+        tmp_path,
+    )
+    assert train.returncode == 0, train.stderr[-3000:]
+    # An unfinished job (no policy.pt) is reported, never silently dropped.
+    unfinished = sweep / "ablation=linear,seed=0"
+    (unfinished / ".hydra").mkdir(parents=True)
+    for name in ("overrides.yaml", "config.yaml"):
+        src = next(sweep.glob("ablation=discrete*")) / ".hydra" / name
+        (unfinished / ".hydra" / name).write_text(src.read_text().replace("discrete", "linear"))
+    out_dir = tmp_path / "study"
+    study = _cli(
+        [
+            "navrl.cli.study",
+            "ablation",
+            f"sweep_dir={sweep}",
+            "scenarios=[chasing,blocking]",
+            "episodes=4",
+            "adversary_policy=straight",
+            "env.compile=false",
+            "bootstrap_samples=50",
+            f"hydra.run.dir={out_dir}",
+        ],
+        tmp_path,
+    )
+    assert study.returncode == 0, study.stderr[-3000:]
+    payload = json.loads((out_dir / "ablation.json").read_text())
+    rows = {r["row"]: r for r in payload["rows"]}
+    assert list(rows) == ["reference", "discrete"]
+    assert rows["reference"]["seeds"] == [0] and rows["discrete"][f"{ALL}/episodes"] == 8
+    assert "schedule.name=discrete" in rows["discrete"]["changes"]
+    assert len(payload["unfinished"]) == 1 and "linear" in payload["unfinished"][0]
+    assert "| discrete | 1 |" in study.stdout and "Not finished" in study.stdout
+    assert (out_dir / "figures" / "ablation.png").stat().st_size > 0
+    assert (out_dir / "ablation.csv").read_text().count("\n") == 1 + 2 * 2
+
+
+def test_ablation_without_a_sweep_dir_names_the_key(tmp_path):
+    out = _cli(["navrl.cli.study", "ablation", f"sweep_dir={tmp_path / 'nope'}"], tmp_path, timeout=60)
+    assert out.returncode == 2 and "sweep_dir" in out.stderr
