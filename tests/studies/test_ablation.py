@@ -123,3 +123,57 @@ def test_a_tiny_ablation_sweep_is_read_and_evaluated_through_the_cli(tmp_path):
 def test_ablation_without_a_sweep_dir_names_the_key(tmp_path):
     out = _cli(["navrl.cli.study", "ablation", f"sweep_dir={tmp_path / 'nope'}"], tmp_path, timeout=60)
     assert out.returncode == 2 and "sweep_dir" in out.stderr
+
+
+ROOT = Path(__file__).resolve().parents[2]
+ROWS = sorted(p.stem for p in (ROOT / "conf" / "ablation").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("row", ROWS)
+def test_every_ablation_row_composes_validates_and_keeps_the_frame_budget(row):
+    from navrl.config import load, to_train_config
+
+    cfg = to_train_config(load("train.yaml", ["experiment=ablation", f"ablation={row}"]))
+    assert cfg.total_frames == 163_840, row  # every row trains on the same number of frames
+    expected = {
+        "discrete": ("schedule.name", "discrete"),
+        "linear": ("schedule.name", "linear"),
+        "constant_tau1": ("schedule.name", "constant"),
+        "no_adversaries": ("scenario.n_adversaries", 0),
+        "chasing_only": ("scenario.paradigms", ["chasing"]),
+        "blocking_only": ("scenario.paradigms", ["blocking"]),
+        "crossing_only": ("scenario.paradigms", ["crossing"]),
+        "adversary_conv": ("model.adversary_network", "conv"),
+        "ppo_paper": ("algo.lr", 5e-5),
+        "reference": ("schedule.name", "sigmoid"),
+    }
+    key, value = expected[row]
+    node = cfg
+    for part in key.split("."):
+        node = getattr(node, part)
+    assert node == value
+    if row != "ppo_paper":
+        assert cfg.algo.name == "ppo_tuned"
+    if row not in ("no_adversaries", "chasing_only", "blocking_only", "crossing_only"):
+        assert cfg.scenario.paradigms == ["chasing", "blocking", "crossing"]
+
+
+def test_the_ablation_script_trains_every_row_with_three_seeds_then_runs_the_study(tmp_path):
+    import shlex
+
+    env = dict(os.environ, NAVRL_DRY_RUN="1", NAVRL_LAUNCHER="joblib", NAVRL_SWEEP_DIR=str(tmp_path / "s"))
+    out = subprocess.run(
+        ["bash", str(ROOT / "slurm" / "ablation.sh"), "train_device=auto"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert out.returncode == 0, out.stderr
+    train, study = (shlex.split(line) for line in out.stdout.strip().splitlines())
+    assert "experiment=ablation" in train and "seed=0,1,2" in train and train.count("-m") == 2
+    assert (
+        "ablation=glob(*)" in train and "hydra/launcher=joblib" in train and train[-1] == "train_device=auto"
+    )
+    assert study[study.index("navrl.cli.study") + 1] == "ablation"
+    assert f"sweep_dir={tmp_path / 's'}" in study
