@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import hashlib
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -256,9 +257,39 @@ def plot_ablation(records: list[dict[str, Any]], scenarios: list[str], path: str
     return path
 
 
+CACHE_DIR = "ablation_eval"  # inside each run dir: one JSON per (evaluation settings, scenario)
+
+
+def evaluation_key(study: StudyConfig, scenario: str, policy: Path) -> str:
+    """A digest of everything that decides a cell's outcome counts (settings, scenario, policy file)."""
+    settings = {
+        "scenario": scenario,
+        "env": dataclasses.asdict(study.env),
+        "policy_mtime_ns": policy.stat().st_mtime_ns,
+        "policy_size": policy.stat().st_size,
+        **{
+            k: getattr(study, k)
+            for k in (
+                "episodes",
+                "seed",
+                "tau",
+                "time_limit",
+                "adversary_policy",
+                "adversary_deterministic",
+                "navigator_deterministic",
+                "start_jitter",
+            )
+        },
+    }
+    return hashlib.sha1(json.dumps(settings, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
 def evaluate_runs(study: StudyConfig, runs: list[AblationRun], progress: bool = True) -> None:
     """Fills each finished run's ``counts``: its navigator on every study scenario vs the study's
-    adversaries (``adversary_policy`` at ``tau``), ``episodes`` seeded episodes per cell."""
+    adversaries (``adversary_policy`` at ``tau``), ``episodes`` seeded episodes per cell.
+
+    Counts are cached in ``<run_dir>/ablation_eval/<key>.json``: rerunning the study while a sweep
+    is still going evaluates only the runs (and settings) it has not seen."""
     cells = [(run, sc) for run in runs if run.policy is not None for sc in study.scenarios]
     bar = tqdm(total=len(cells), desc="ablation cells", unit="cell", disable=not progress)
     for run in runs:
@@ -267,8 +298,17 @@ def evaluate_runs(study: StudyConfig, runs: list[AblationRun], progress: bool = 
         cfg = dataclasses.replace(study, controllers=[str(run.policy)], controller_options={})
         for scenario in preflight(cfg):
             bar.set_postfix_str(f"{run.row} seed {run.seed} {scenario.name}")
-            records = run_cell(scenario, str(run.policy), cfg).records
-            run.counts[scenario.name] = (int((records.outcome == SUCCESS).sum()), len(records))
+            cache = run.run_dir / CACHE_DIR / f"{evaluation_key(study, scenario.name, run.policy)}.json"
+            if cache.is_file():
+                hits, n = json.loads(cache.read_text())["counts"]
+            else:
+                records = run_cell(scenario, str(run.policy), cfg).records
+                hits, n = int((records.outcome == SUCCESS).sum()), len(records)
+                cache.parent.mkdir(exist_ok=True)
+                tmp = cache.with_suffix(".tmp")
+                tmp.write_text(json.dumps({"scenario": scenario.name, "counts": [hits, n]}))
+                tmp.replace(cache)
+            run.counts[scenario.name] = (hits, n)
             bar.update(1)
     bar.close()
 

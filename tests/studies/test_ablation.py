@@ -94,20 +94,18 @@ def test_a_tiny_ablation_sweep_is_read_and_evaluated_through_the_cli(tmp_path):
         src = next(sweep.glob("ablation=discrete*")) / ".hydra" / name
         (unfinished / ".hydra" / name).write_text(src.read_text().replace("discrete", "linear"))
     out_dir = tmp_path / "study"
-    study = _cli(
-        [
-            "navrl.cli.study",
-            "ablation",
-            f"sweep_dir={sweep}",
-            "scenarios=[chasing,blocking]",
-            "episodes=4",
-            "adversary_policy=straight",
-            "env.compile=false",
-            "bootstrap_samples=50",
-            f"hydra.run.dir={out_dir}",
-        ],
-        tmp_path,
-    )
+    study_args = [
+        "navrl.cli.study",
+        "ablation",
+        f"sweep_dir={sweep}",
+        "scenarios=[chasing,blocking]",
+        "episodes=4",
+        "adversary_policy=straight",
+        "env.compile=false",
+        "bootstrap_samples=50",
+        f"hydra.run.dir={out_dir}",
+    ]
+    study = _cli(study_args, tmp_path)
     assert study.returncode == 0, study.stderr[-3000:]
     payload = json.loads((out_dir / "ablation.json").read_text())
     rows = {r["row"]: r for r in payload["rows"]}
@@ -118,6 +116,15 @@ def test_a_tiny_ablation_sweep_is_read_and_evaluated_through_the_cli(tmp_path):
     assert "| discrete | 1 |" in study.stdout and "Not finished" in study.stdout
     assert (out_dir / "figures" / "ablation.png").stat().st_size > 0
     assert (out_dir / "ablation.csv").read_text().count("\n") == 1 + 2 * 2
+    # A second study with the same settings reads the cached counts instead of evaluating again.
+    caches = sorted((next(sweep.glob("ablation=discrete*")) / "ablation_eval").glob("*.json"))
+    assert len(caches) == 2
+    for cache in caches:
+        cache.write_text(json.dumps({"counts": [3, 4]}))
+    again = _cli([*study_args[:-1], f"hydra.run.dir={tmp_path / 'again'}"], tmp_path)
+    assert again.returncode == 0, again.stderr[-3000:]
+    rows = {r["row"]: r for r in json.loads((tmp_path / "again" / "ablation.json").read_text())["rows"]}
+    assert rows["discrete"][f"{ALL}/success_rate"] == pytest.approx(0.75)
 
 
 def test_ablation_without_a_sweep_dir_names_the_key(tmp_path):
