@@ -246,7 +246,8 @@ def plot_ablation(records: list[dict[str, Any]], scenarios: list[str], path: str
         )
     ax.axvline(means[0], color="gray", ls="--", lw=1)
     ax.set_yticks(ys, [r["row"] for r in records])
-    ax.set_xlim(0, 1)
+    top = max([*ci[:, 1], *(r[f"{s}/success_rate"] for r in records for s in scenarios)])
+    ax.set_xlim(0, min(1.0, max(0.1, 1.15 * top)))  # low rates stay readable
     ax.set_xlabel("success rate (mean over seeds; black dots: seeds)")
     ax.set_title(title, fontsize=10)
     ax.grid(axis="x", alpha=0.3)
