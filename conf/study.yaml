@@ -17,6 +17,11 @@ sweep:                      # parameter -> values (max_speed m/s, side m, rho2 1
   side: [0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4]
   rho2: [0.2, 1.0, 4.0, 16.0, 64.0, 250.0, 1000.0]
   tau: [0.0, 0.17, 0.33, 0.5, 0.67, 0.83, 1.0]
+  # Sensors and crowds (parameters=[lidar_noise,beam_dropout,n_adversaries]): the navigators'
+  # LIDAR range noise std (m), the probability that a beam reads "no return", adversaries per row.
+  lidar_noise: [0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3]
+  beam_dropout: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
+  n_adversaries: [1, 2, 3, 4, 5, 7, 9]
 parameters: [max_speed, side, rho2, tau]   # which sweeps to run
 figures: true
 env:

@@ -10,6 +10,9 @@ max_steps: 200     # time limit per episode in training (truncation), steps
 adversary_crash: remove
 check_actions: true
 compile: true      # torch.compile the whole step (faster at every batch size measured)
+# Adversaries observe the protagonist + their nearest `adversary_neighbors` other adversaries
+# (null: all of them). Evaluation sets it to what a learned adversary policy was trained with.
+adversary_neighbors: null
 arena:
   size: 20.0       # side of the walled square arena centred at the origin, m
   obstacles: []    # list of {x, y, half_x, half_y, angle}
@@ -23,6 +26,8 @@ lidar:
   n_beams: 360
   max_range: 3.5
   n_frames: 3
+  noise_std: 0.0   # Gaussian range noise on every beam of each fresh scan, m (domain randomisation)
+  dropout: 0.0     # probability that a beam reads "no return" (= max_range, as the deploy path maps it)
 aggressiveness:    # [value at tau=0, value at tau=1], linear in between
   max_speed: [0.0, 1.5]
   side: [0.1, 0.4]

@@ -32,6 +32,9 @@ class EvalConfig:
     adversary_deterministic: bool = False
     navigator_deterministic: bool = True
     tau: float = 1.0
+    # Adversaries per row of every sampled adversarial scenario (null: each scenario's own count);
+    # a learned adversary policy then sees its nearest trained-with number of fellow adversaries.
+    n_adversaries: int | None = None
     # Uniform +-start_jitter (m) on every start x, y (seeded): fixed layouts (swap6, circle, explicit)
     # otherwise repeat one episode `episodes` times for deterministic controllers.
     start_jitter: float = 0.0
@@ -72,6 +75,8 @@ def validate_eval(cfg: EvalConfig) -> EvalConfig:
         fail("time_limit", cfg.time_limit, "(0, inf) seconds")
     if not 0 <= cfg.tau <= 1:
         fail("tau", cfg.tau, "[0, 1]")
+    if cfg.n_adversaries is not None and cfg.n_adversaries < 1:
+        fail("n_adversaries", cfg.n_adversaries, "null or an integer >= 1")
     if not (math.isfinite(cfg.start_jitter) and cfg.start_jitter >= 0):
         fail("start_jitter", cfg.start_jitter, "[0, inf) m")
     if not cfg.v_ref > 0:

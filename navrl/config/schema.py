@@ -51,11 +51,23 @@ class LimitsConfig:
 
 @dataclass
 class LidarConfig:
-    """2D LIDAR: beams evenly spaced counter-clockwise from straight ahead, frames stacked."""
+    """2D LIDAR: beams evenly spaced counter-clockwise from straight ahead, frames stacked.
+
+    ``noise_std`` and ``dropout`` corrupt each fresh navigator scan (sensor noise, not geometry: a
+    policy trained without them still reads the same layout): every beam gets N(0, noise_std^2)
+    range noise (m), and independently with probability ``dropout`` reads "no return", which is
+    ``max_range`` (what navrl/deploy/preprocess.py maps a real LaserScan's inf/NaN/0 to).
+    """
 
     n_beams: int = 360
     max_range: float = 3.5
     n_frames: int = 3
+    noise_std: float = 0.0
+    dropout: float = 0.0
+
+
+# LidarConfig fields that model the sensor's imperfections, not the layout a policy reads.
+LIDAR_NOISE_KEYS = ("noise_std", "dropout")
 
 
 @dataclass
@@ -105,6 +117,10 @@ class EnvConfig:
     # torch.compile the step (physics + LIDAR + rewards): faster at every batch size measured in
     # benchmarks/sim_throughput.py (about 4x at 1024 envs); the first step pays the compile time.
     compile: bool = True
+    # Each adversary observes the navigators (protagonist first) plus its nearest
+    # `adversary_neighbors` other adversaries (null: all M-1 of them, in agent order). Lets a policy
+    # trained with M adversaries (M-1 neighbours) drive crowds of any size.
+    adversary_neighbors: int | None = None
 
 
 @dataclass
@@ -198,6 +214,10 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
     if cfg.lidar.n_frames < 1:
         fail(f"{prefix}.lidar.n_frames", cfg.lidar.n_frames, "an integer >= 1")
     _check_range(f"{prefix}.lidar.max_range", cfg.lidar.max_range, 0.0, low_open=True)
+    _check_range(f"{prefix}.lidar.noise_std", cfg.lidar.noise_std, 0.0)
+    _check_range(f"{prefix}.lidar.dropout", cfg.lidar.dropout, 0.0, 1.0)
+    if cfg.adversary_neighbors is not None and cfg.adversary_neighbors < 0:
+        fail(f"{prefix}.adversary_neighbors", cfg.adversary_neighbors, "null or an integer >= 0")
     agg = cfg.aggressiveness
     _check_pair(f"{prefix}.aggressiveness.max_speed", agg.max_speed, 0.0)
     _check_pair(f"{prefix}.aggressiveness.side", agg.side, 0.0)

@@ -3,6 +3,7 @@ policies (shipped names or ``path/to/policy.pt``), and the adversary drivers."""
 
 from __future__ import annotations
 
+import dataclasses
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -15,7 +16,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from navrl.baselines import available_controllers, make_controller, straight_to_goal_command
 from navrl.config.eval_schema import SCRIPTED_ADVERSARIES
-from navrl.config.schema import ConfigError, EnvConfig, GameConfig
+from navrl.config.schema import LIDAR_NOISE_KEYS, ConfigError, EnvConfig, GameConfig, LidarConfig
 from navrl.game.observations import goal_polar
 
 NAV, ADV = "navigator", "adversary"
@@ -58,13 +59,20 @@ def check_controller(name: str, env: EnvConfig | None = None) -> None:
     )
 
 
-def check_adversary(name: str) -> None:
-    """Raises ConfigError unless ``name`` is a scripted driver or a policy with adversaries."""
+def check_adversary(name: str, env: EnvConfig | None = None) -> None:
+    """Raises ConfigError unless ``name`` is a scripted driver or a policy with adversaries (whose
+    trained view size matches ``env.adversary_neighbors``, when that is set)."""
     if name in SCRIPTED_ADVERSARIES:
         return
     check_policy(name, "adversary_policy")
     if "adversary_actor" not in _load(name):
         raise ConfigError(f"adversary_policy {name!r} has no adversary actor (a multi-robot policy?)")
+    trained = adversary_neighbors(name)
+    if env is not None and env.adversary_neighbors not in (None, trained):
+        raise ConfigError(
+            f"invalid config value env.adversary_neighbors={env.adversary_neighbors!r}: adversary_policy"
+            f" {name!r} was trained observing {trained} other adversaries; allowed null or {trained}"
+        )
 
 
 @lru_cache(maxsize=16)
@@ -78,14 +86,31 @@ def _load(name: str) -> dict[str, nn.Module]:
     return _load_with_config(name)[0]
 
 
+def _layout(lidar: LidarConfig) -> LidarConfig:
+    """The LIDAR settings that shape what a policy reads (beams, range, frames), noise zeroed."""
+    return dataclasses.replace(lidar, **{key: 0.0 for key in LIDAR_NOISE_KEYS})
+
+
 def check_sensors(name: str, env: EnvConfig) -> None:
-    """Raises ConfigError when a learned policy was trained with other LIDAR settings than ``env``."""
+    """Raises ConfigError when a learned policy was trained with another LIDAR layout than ``env``
+    (beams, range, frames); noise and dropped beams differ on purpose in robustness studies."""
     trained = _load_with_config(name)[1].env.lidar
-    if trained != env.lidar:
+    if _layout(trained) != _layout(env.lidar):
         raise ConfigError(
             f"policy {name!r} was trained with env.lidar={trained} but the evaluation env has"
-            f" env.lidar={env.lidar}: set env.lidar.* to the policy's values"
+            f" env.lidar={env.lidar}: set env.lidar.n_beams/max_range/n_frames to the policy's values"
         )
+
+
+def adversary_neighbors(name: str) -> int | None:
+    """How many other adversaries each adversary of policy ``name`` was trained to observe
+    (``env.adversary_neighbors`` of its training env); None for the scripted drivers."""
+    if name in SCRIPTED_ADVERSARIES:
+        return None
+    trained = _load_with_config(name)[1]
+    if trained.env.adversary_neighbors is not None:
+        return trained.env.adversary_neighbors
+    return max(trained.scenario.n_adversaries - 1, 0)
 
 
 class WithExploration(TensorDictModuleBase):

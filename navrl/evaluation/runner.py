@@ -14,9 +14,9 @@ from tensordict.nn import TensorDictModuleBase
 
 from navrl.config.eval_schema import EvalConfig
 from navrl.config.schema import GameConfig
-from navrl.evaluation.controllers import PerAgent, build_adversary, build_controller
+from navrl.evaluation.controllers import PerAgent, adversary_neighbors, build_adversary, build_controller
 from navrl.evaluation.records import EpisodeRecords, EpisodeTracker
-from navrl.evaluation.scenarios import TEST, EvalScenario, check_placement, with_tau
+from navrl.evaluation.scenarios import TEST, EvalScenario, check_placement, with_adversaries, with_tau
 from navrl.game import NavigationGame
 
 NAV, ADV = "navigator", "adversary"
@@ -38,8 +38,13 @@ class CellResult:
 
 
 def cell_game_config(scenario: EvalScenario, cfg: EvalConfig) -> GameConfig:
-    """The GameConfig of a cell: eval env with the time limit, the scenario at ``cfg.tau``."""
+    """The GameConfig of a cell: eval env with the time limit, the scenario at ``cfg.tau`` with
+    ``cfg.n_adversaries`` adversaries; a learned adversary policy observes as many neighbours as
+    it was trained with, whatever the crowd's size (``env.adversary_neighbors``)."""
+    scenario = with_adversaries(scenario, cfg.n_adversaries)
     env = dataclasses.replace(cfg.env, max_steps=cfg.max_steps)
+    if env.adversary_neighbors is None and "policy" in scenario.adversary_drivers:
+        env = dataclasses.replace(env, adversary_neighbors=adversary_neighbors(cfg.adversary_policy))
     return GameConfig(
         env=env, scenario=with_tau(scenario, cfg.tau), num_envs=cfg.episodes, device=cfg.device, seed=cfg.seed
     )
@@ -83,6 +88,7 @@ def _jittered(td: TensorDictBase, jitter: float, seed: int) -> TensorDict:
 def run_cell(scenario: EvalScenario, controller: str, cfg: EvalConfig) -> CellResult:
     """Runs ``cfg.episodes`` seeded episodes of ``controller`` on ``scenario`` in one batched env."""
     start = time.perf_counter()
+    scenario = with_adversaries(scenario, cfg.n_adversaries)
     check_placement(scenario, cfg.env, cfg.tau)
     game = cell_game_config(scenario, cfg)
     env = NavigationGame(game)

@@ -250,6 +250,26 @@ def check_placement(scenario: EvalScenario, env: EnvConfig, tau: float) -> None:
         )
 
 
+def with_adversaries(scenario: EvalScenario, n_adversaries: int | None) -> EvalScenario:
+    """The scenario with ``n_adversaries`` adversaries (None: unchanged), all driven as before.
+
+    Only sampled adversarial layouts can be resized (the layout places any M; it raises a
+    LayoutError when they cannot fit); explicit placements and multi-robot layouts raise ConfigError.
+    """
+    if n_adversaries is None or n_adversaries == scenario.n_adversaries:
+        return scenario
+    what = f"n_adversaries={n_adversaries}: scenario {scenario.name!r}"
+    if scenario.config.layout != "adversarial":
+        raise ConfigError(f"{what} has no adversaries (layout {scenario.config.layout!r})")
+    if scenario.placement is not None:
+        raise ConfigError(f"{what} places its agents explicitly: give it as many starts instead")
+    drivers = list(dict.fromkeys(scenario.adversary_drivers))
+    if n_adversaries < 1 or len(drivers) != 1:
+        raise ConfigError(f"{what}: allowed an integer >= 1 on a scenario whose adversaries share one driver")
+    config = dataclasses.replace(scenario.config, n_adversaries=int(n_adversaries))
+    return dataclasses.replace(scenario, config=config, adversary_drivers=drivers * int(n_adversaries))
+
+
 def with_tau(scenario: EvalScenario, tau: float) -> ScenarioConfig:
     """The scenario's env config at the evaluated ``tau``."""
     if not math.isfinite(tau):

@@ -1,30 +1,50 @@
-"""The paper's sensitivity analysis: one aggressiveness parameter swept at evaluation time.
+"""The paper's sensitivity analysis: one aggressiveness or sensor parameter swept at evaluation time.
 
 Each point fixes one parameter for every adversary (``max_speed`` m/s, ``side`` m, ``rho2``
 1/m^2 perception precision), or sets ``tau`` (all three jointly, through the env's endpoints),
-and runs every controller on the study's scenario with the evaluation runner.
+or corrupts the navigators' LIDAR (``lidar_noise``: range noise std, m; ``beam_dropout``: the
+probability that a beam reads "no return"), or sets the crowd's size (``n_adversaries``; learned
+adversaries see their nearest trained-with number of fellows), and runs every controller on the
+study's scenario with the evaluation runner.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from pathlib import Path
 from typing import Any
 
 from tqdm import tqdm
 
-from navrl.config.eval_schema import EvalConfig
+from navrl.config.eval_schema import EvalConfig, validate_eval
 from navrl.config.schema import ConfigError
 from navrl.evaluation.report import cell_record
-from navrl.evaluation.runner import run_cell
+from navrl.evaluation.runner import cell_game_config, run_cell
+from navrl.evaluation.scenarios import EvalScenario
 from navrl.evaluation.suite import preflight
+from navrl.game import NavigationGame
+from navrl.sim.layouts import LayoutError
 
-SWEEPABLE = ("max_speed", "side", "rho2", "tau")
+AGGRESSIVENESS = ("max_speed", "side", "rho2")
+# Swept parameter -> the env.lidar field it sets.
+SENSOR = {"lidar_noise": "noise_std", "beam_dropout": "dropout"}
+SWEEPABLE = (*AGGRESSIVENESS, "tau", *SENSOR, "n_adversaries")
+# Allowed values per parameter: (low, high, low is open, integers only).
+_RANGES = {
+    "max_speed": (0.0, math.inf, False, False),
+    "side": (0.0, math.inf, True, False),
+    "rho2": (0.0, math.inf, True, False),
+    "tau": (0.0, 1.0, False, False),
+    "lidar_noise": (0.0, math.inf, False, False),
+    "beam_dropout": (0.0, 1.0, False, False),
+    "n_adversaries": (1.0, math.inf, False, True),
+}
 
 
 def check_sweep(sweep: dict[str, list[float]]) -> None:
-    """Raises ConfigError unless ``sweep`` maps known parameters to non-empty value lists."""
+    """Raises ConfigError unless ``sweep`` maps known parameters to non-empty lists of allowed values."""
     if not sweep:
         raise ConfigError(f"sweep: got {sweep!r}; expected a mapping of {list(SWEEPABLE)} to value lists")
     for name, values in sweep.items():
@@ -32,20 +52,50 @@ def check_sweep(sweep: dict[str, list[float]]) -> None:
             raise ConfigError(f"sweep.{name}: unknown parameter; allowed: {list(SWEEPABLE)}")
         if not values:
             raise ConfigError(f"sweep.{name}: got {values!r}; expected a non-empty list of numbers")
-        if name == "tau" and not all(0.0 <= v <= 1.0 for v in values):
-            raise ConfigError(f"sweep.tau: got {values!r}; allowed range [0, 1]")
-        if name != "tau" and not all(v >= 0.0 for v in values):
-            raise ConfigError(f"sweep.{name}: got {values!r}; allowed range [0, inf)")
-        if name in ("side", "rho2") and not all(v > 0.0 for v in values):
-            raise ConfigError(f"sweep.{name}: got {values!r}; allowed range (0, inf)")
+        low, high, open_low, integer = _RANGES[name]
+        ok = all(
+            math.isfinite(v)
+            and (v > low if open_low else v >= low)
+            and v <= high
+            and (not integer or v == int(v))
+            for v in values
+        )
+        if not ok:
+            kind = "integers in " if integer else ""
+            bracket = "(" if open_low else "["
+            raise ConfigError(
+                f"sweep.{name}: got {values!r}; allowed {kind}range {bracket}{low:g}, {high:g}]"
+            )
 
 
 def at_point(cfg: EvalConfig, parameter: str, value: float) -> EvalConfig:
-    """``cfg`` with ``parameter`` fixed at ``value`` for every adversary (or tau set to it)."""
+    """``cfg`` with ``parameter`` at ``value``: fixed for every adversary, tau set to it, the
+    navigators' LIDAR corrupted by it (m or probability), or that many adversaries per row."""
     if parameter == "tau":
         return dataclasses.replace(cfg, tau=float(value))
+    if parameter == "n_adversaries":
+        return dataclasses.replace(cfg, n_adversaries=int(value))
+    if parameter in SENSOR:
+        lidar = dataclasses.replace(cfg.env.lidar, **{SENSOR[parameter]: float(value)})
+        return dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, lidar=lidar))
     agg = dataclasses.replace(cfg.env.aggressiveness, **{parameter: [float(value), float(value)]})
     return dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, aggressiveness=agg))
+
+
+def check_points(cfg: EvalConfig, sweep: dict[str, list[float]], scenarios: list[EvalScenario]) -> None:
+    """What can fail at a point, checked before any episode runs: the env config of every point,
+    and that every crowd size fits each scenario (its layouts are drawn once, as the cell will)."""
+    for parameter, values in sweep.items():
+        for value in values:
+            point = at_point(cfg, parameter, value)
+            try:
+                validate_eval(point)
+                if parameter != "n_adversaries":
+                    continue
+                for sc in scenarios:
+                    NavigationGame(cell_game_config(sc, point)).reset()
+            except (ConfigError, LayoutError) as err:
+                raise ConfigError(f"sweep.{parameter}={value:g}: {err}") from err
 
 
 def run_sensitivity(
@@ -55,6 +105,7 @@ def run_sensitivity(
     figure per parameter into ``run_dir``; returns the records (each with parameter and value)."""
     check_sweep(sweep)
     scenarios = preflight(cfg)
+    check_points(cfg, sweep, scenarios)
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     points = [
@@ -96,6 +147,9 @@ def plot_sensitivity(records: list[dict[str, Any]], out_dir: str | Path) -> list
         "side": "adversary side (m)",
         "rho2": "rho^2",
         "tau": "tau",
+        "lidar_noise": "LIDAR range noise std (m)",
+        "beam_dropout": "beam dropout probability",
+        "n_adversaries": "adversaries per episode",
     }
     paths = []
     for parameter in dict.fromkeys(r["parameter"] for r in records):

@@ -21,7 +21,7 @@ from navrl.evaluation.report import (
     write_results,
 )
 from navrl.evaluation.runner import run_cell
-from navrl.evaluation.scenarios import EvalScenario, check_placement, load_scenario
+from navrl.evaluation.scenarios import EvalScenario, check_placement, load_scenario, with_adversaries
 
 
 def to_eval_config(cfg: DictConfig | dict) -> EvalConfig:
@@ -40,13 +40,14 @@ def preflight(cfg: EvalConfig) -> list[EvalScenario]:
     scenarios = [load_scenario(name) for name in cfg.scenarios]
     for sc in scenarios:
         check_placement(sc, cfg.env, cfg.tau)
+        with_adversaries(sc, cfg.n_adversaries)
         for driver in sc.navigator_drivers:
             if driver != "test":
                 check_controller(driver, cfg.env)
     for name in cfg.controllers:
         check_controller(name, cfg.env)
     if any("policy" in sc.adversary_drivers for sc in scenarios):
-        check_adversary(cfg.adversary_policy)
+        check_adversary(cfg.adversary_policy, cfg.env)
     return scenarios
 
 

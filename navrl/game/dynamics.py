@@ -41,10 +41,15 @@ class GameDynamics(nn.Module):
         keep = idx != (n_navigators + torch.arange(n_adversaries, device=device))[:, None]
         self.register_buffer("adv_others", idx[keep].reshape(n_adversaries, n - 1), persistent=False)
 
-    def adversary_view(self, pose: Tensor, goal: Tensor, tau: Tensor, noise: Tensor) -> tuple[Tensor, Tensor]:
+    def adversary_view(
+        self, pose: Tensor, goal: Tensor, tau: Tensor, noise: Tensor, present: Tensor | None = None
+    ) -> tuple[Tensor, Tensor]:
         """Noisy positions seen by the adversaries: see :func:`adversary_observation`."""
         std = aggressiveness(tau, self.cfg.aggressiveness, check=False).noise_std
-        return adversary_observation(pose, goal[:, 0], self.k, self.adv_others, std, noise)
+        neighbors = self.cfg.adversary_neighbors
+        return adversary_observation(
+            pose, goal[:, 0], self.k, self.adv_others, std, noise, neighbors, present
+        )
 
     def forward(
         self,
@@ -61,8 +66,11 @@ class GameDynamics(nn.Module):
         nav_cmd: Tensor,
         adv_cmd: Tensor | None,
         noise: Tensor | None,
+        lidar_normal: Tensor | None = None,
+        lidar_uniform: Tensor | None = None,
     ) -> dict[str, Tensor | dict[str, Tensor]]:
-        """Advances every row by dt. Shapes as in the env's buffers (``[B, N, 3]`` poses, ...)."""
+        """Advances every row by dt. Shapes as in the env's buffers (``[B, N, 3]`` poses, ...);
+        ``lidar_normal`` / ``lidar_uniform`` ``[B, K, R]``: the draws of a noisy LIDAR (else None)."""
         k, m, ec = self.k, self.m, self.cfg
         nav_active = active[:, :k]
         nav_vel = clip_commands(nav_cmd.to(pose.dtype), self.nav_low, self.nav_high)
@@ -109,14 +117,16 @@ class GameDynamics(nn.Module):
                 terminated = terminated | crashed.any(-1)
                 out["active"] = active
             out["adv_dist"] = new_adv_dist
-            out["adv_agents"], out["adv_goal"] = self.adversary_view(new_pose, goal, tau, noise)
+            out["adv_agents"], out["adv_goal"] = self.adversary_view(
+                new_pose, goal, tau, noise, out["active"]
+            )
         else:
             still = nav_active & ~(arrived | collided)
             terminated = ~still.any(-1)
             out["active"] = still
             out["adv_dist"] = adv_dist
         new_steps = steps + 1
-        scan = self.world.scan(new_pose, half, k, out["active"] if m else None)
+        scan = self.world.scan(new_pose, half, k, out["active"] if m else None, lidar_normal, lidar_uniform)
         out |= {
             "pose": new_pose,
             "velocity": velocity,

@@ -10,7 +10,7 @@ from torchrl.envs import EnvBase
 from navrl.config.schema import PARADIGMS, GameConfig, validate
 from navrl.game.aggressiveness import aggressiveness
 from navrl.game.dynamics import GameDynamics
-from navrl.game.observations import goal_polar
+from navrl.game.observations import adversary_view_size, goal_polar
 from navrl.game.rewards import ADVERSARY_TERMS, NAVIGATOR_TERMS
 from navrl.game.specs import make_specs
 from navrl.sim import Arena, Obstacles, World
@@ -41,8 +41,10 @@ class NavigationGame(EnvBase):
         ("navigator", "reward" | "done" | "terminated" | "truncated")  [B, K, 1]
         ("navigator", "info", term)                 [B, K, 1]     progress, goal, collision,
                                                                   angular; arrived, collided (bool)
-        ("adversary", "observation", "agents")      [B, M, N-1, 2] others' noisy positions in the
-                                                                  adversary's frame, protagonist first
+        ("adversary", "observation", "agents")      [B, M, V, 2]  others' noisy positions in the
+                                                                  adversary's frame, protagonist first;
+                                                                  V = N-1, or 1 + env.adversary_neighbors
+                                                                  (the nearest other adversaries)
         ("adversary", "observation", "goal")        [B, M, 2]     protagonist's goal, noisy, own frame
         ("adversary", "observation", "velocity")    [B, M, 2]
         ("adversary", "action")                     [B, M, 2]     clipped to v <= v_max(tau) per row
@@ -52,6 +54,9 @@ class NavigationGame(EnvBase):
         ("state", "pose" | "velocity" | "half_size" | "goal" | "tau" | "paradigm" | "active" |
          "step_count")                              privileged: centralised baselines only
         "done" | "terminated" | "truncated"         [B, 1]
+
+    With ``env.lidar.noise_std`` / ``env.lidar.dropout`` > 0 every fresh navigator scan gets range
+    noise and dropped beams (read as ``max_range``), drawn from the env's seeded generator.
 
     Group done flags equal the row's (torchrl resets rows, not agents); in multi-robot rows a robot
     that arrived or crashed stops, becomes a static obstacle and has ``("state", "active")`` False.
@@ -79,6 +84,9 @@ class NavigationGame(EnvBase):
         self.n_adversaries = sc.n_adversaries if sc.layout == "adversarial" else 0
         self.n_agents = self.n_navigators + self.n_adversaries
         self.adversarial = self.n_adversaries > 0
+        self.adversary_view_size = adversary_view_size(
+            self.n_navigators, self.n_adversaries, ec.adversary_neighbors
+        )
         self._layout = AdversarialLayout(
             goal_distance=tuple(sc.goal_distance),
             chase_radius=tuple(sc.chase_radius),
@@ -105,7 +113,7 @@ class NavigationGame(EnvBase):
             "_scans": torch.zeros(b, k, f, r, device=device),
             "_goal_dist": torch.zeros(b, k, device=device),
             "_adv_dist": torch.zeros(b, self.n_adversaries, device=device),
-            "_adv_obs_agents": torch.zeros(b, self.n_adversaries, n - 1, 2, device=device),
+            "_adv_obs_agents": torch.zeros(b, self.n_adversaries, self.adversary_view_size, 2, device=device),
             "_adv_obs_goal": torch.zeros(b, self.n_adversaries, 2, device=device),
         }
         for name, value in buffers.items():
@@ -130,7 +138,12 @@ class NavigationGame(EnvBase):
         else:
             obstacles = Obstacles.empty(device=device)
         self.world = World(
-            Arena(ec.arena.size / 2, obstacles), ec.lidar.n_beams, ec.lidar.max_range, device=device
+            Arena(ec.arena.size / 2, obstacles),
+            ec.lidar.n_beams,
+            ec.lidar.max_range,
+            device=device,
+            noise_std=ec.lidar.noise_std,
+            dropout=ec.lidar.dropout,
         )
         self.dynamics = GameDynamics(ec, self.world, self.n_navigators, self.n_adversaries)
         # The whole step (physics, LIDAR, rewards) compiles into a few fused kernels. Shapes are
@@ -273,12 +286,14 @@ class NavigationGame(EnvBase):
         put("_active", rows, torch.ones_like(half, dtype=torch.bool))
         put("_steps", rows, torch.zeros_like(rows))
         self._goal_dist[rows] = torch.linalg.vector_norm(pose[:, :k, :2] - goal, dim=-1)
-        # Eager on purpose: the row count changes at every partial reset.
-        scan = self.world.scan(pose, half, k)
+        # Eager on purpose: the row count changes at every partial reset. The first scan (noisy
+        # with a noisy LIDAR) fills every frame of the stack.
+        scan = self.world.scan(pose, half, k, None, *self._lidar_draws(rows.numel()))
         put("_scans", rows, scan.unsqueeze(-2).expand(-1, -1, self._scans.shape[-2], -1))
         if self.adversarial:
             self._adv_dist[rows] = torch.linalg.vector_norm(pose[:, k:, :2] - pose[:, :1, :2], dim=-1)
-            agents, goal_seen = self.dynamics.adversary_view(pose, goal, tau, self._noise(rows.numel()))
+            noise = self._noise(rows.numel())
+            agents, goal_seen = self.dynamics.adversary_view(pose, goal, tau, noise, self._active[rows])
             put("_adv_obs_agents", rows, agents)
             put("_adv_obs_goal", rows, goal_seen)
 
@@ -297,6 +312,8 @@ class NavigationGame(EnvBase):
             for group, cmd in ((NAV, nav_cmd), (ADV, adv_cmd)):
                 if cmd is not None and torch.isnan(cmd).any():
                     raise ValueError(f"NaN in the {group} action")
+        noise = self._noise(self.batch_size[0]) if m else None
+        lidar_normal, lidar_uniform = self._lidar_draws(self.batch_size[0])
         out = self._advance(
             self._pose,
             self._half,
@@ -310,7 +327,9 @@ class NavigationGame(EnvBase):
             self._steps,
             nav_cmd,
             adv_cmd,
-            self._noise(self.batch_size[0]) if m else None,
+            noise,
+            lidar_normal,
+            lidar_uniform,
         )
         self._pose, self._velocity, self._active = out["pose"], out["velocity"], out["active"]
         self._goal_dist, self._adv_dist, self._steps = out["goal_dist"], out["adv_dist"], out["steps"]
@@ -349,6 +368,16 @@ class NavigationGame(EnvBase):
         """Standard normal draws for the adversaries' view of ``rows`` rows, from the env's RNG."""
         shape = (rows, self.n_adversaries, self.n_agents + 1, 2)
         return torch.randn(shape, generator=self.rng, dtype=self._pose.dtype, device=self.device)
+
+    def _lidar_draws(self, rows: int) -> tuple[Tensor | None, Tensor | None]:
+        """Standard normal and U[0, 1) draws ``[rows, K, R]`` for a noisy LIDAR, from the env's RNG
+        (None for a parameter that is 0, so a clean LIDAR draws nothing and scans as before)."""
+        lidar = self.cfg.env.lidar
+        shape = (rows, self.n_navigators, lidar.n_beams)
+        kw = {"generator": self.rng, "dtype": self._pose.dtype, "device": self.device}
+        normal = torch.randn(shape, **kw) if lidar.noise_std > 0 else None
+        uniform = torch.rand(shape, **kw) if lidar.dropout > 0 else None
+        return normal, uniform
 
     # -- output --------------------------------------------------------------------------
     def _output(

@@ -6,6 +6,7 @@ import torch
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
 
 from navrl.config.schema import GameConfig
+from navrl.game.observations import adversary_view_size
 from navrl.game.rewards import ADVERSARY_TERMS, NAVIGATOR_TERMS
 
 
@@ -71,7 +72,7 @@ def make_specs(cfg: GameConfig, k: int, m: int) -> dict[str, Composite]:
     if m:
         observation["adversary"] = Composite(
             observation=Composite(
-                agents=Unbounded((b, m, n - 1, 2)),
+                agents=Unbounded((b, m, adversary_view_size(k, m, ec.adversary_neighbors), 2)),
                 goal=Unbounded((b, m, 2)),
                 velocity=Unbounded((b, m, 2)),
                 shape=(b, m),

@@ -227,7 +227,17 @@ def sample_adversarial(
     def violations(pose: Tensor, goal: Tensor, idx: Tensor) -> Tensor:
         return placement_violations(pose, half_size[idx], goal, arena, params.min_spacing, params.wall_margin)
 
-    return resample_until_valid(sample, violations, mask)
+    try:
+        return resample_until_valid(sample, violations, mask)
+    except LayoutError as err:
+        raise LayoutError(
+            f"{m} adversaries of side up to {2 * float(half_size[:, 1:].max()):.2f} m do not fit the"
+            f" chasing ring (scenario.chase_radius={list(params.chase_radius)}), the blocking arc"
+            f" (scenario.block_radius={list(params.block_radius)}, block_spread={params.block_spread:g})"
+            f" or the crossing line (scenario.cross_spread={params.cross_spread:g}) with"
+            f" scenario.min_spacing={params.min_spacing:g}: lower scenario.n_adversaries or widen that"
+            f" region ({err})"
+        ) from err
 
 
 def swap6(half_size: Tensor) -> tuple[Tensor, Tensor]:

@@ -2,6 +2,8 @@
 
 Beam ``r`` of a sensor at pose (x, y, theta) points along ``theta + beam_angles[r]``. A reading is
 the distance (m) to the nearest surface hit, clipped to ``max_range``; a sensor inside a box reads 0.
+:func:`corrupt_ranges` is the sensor's noise model (range noise, dropped beams), applied to the
+unclipped distances before that clip.
 """
 
 from __future__ import annotations
@@ -108,3 +110,30 @@ def lidar_scan(
             boxes = boxes.masked_fill(~box_visible[..., None], math.inf)
         walls = torch.minimum(walls, boxes.amin(dim=-2))
     return walls.clamp_max(max_range)
+
+
+def corrupt_ranges(
+    ranges: Tensor,
+    max_range: float,
+    noise_std: float = 0.0,
+    dropout: float = 0.0,
+    normal: Tensor | None = None,
+    uniform: Tensor | None = None,
+) -> Tensor:
+    """Exact distances ``[*B, K, R]`` (m, unclipped) -> sensor readings ``[*B, K, R]`` in [0, max_range].
+
+    Each beam gets ``noise_std * normal`` (m; ``normal`` standard normal draws, same shape) and, where
+    ``uniform < dropout`` (``uniform`` U[0, 1) draws), reads "no return": ``max_range``, the value
+    navrl/deploy/preprocess.py gives a real scan's inf/NaN/0 readings, and what the simulator reads
+    where nothing is hit. Then the LIDAR's clip to [0, max_range]. Draws may be None when the
+    matching parameter is 0 (the draws come from the caller's generator, so that same seed gives
+    the same scan).
+    """
+    if (noise_std > 0 and normal is None) or (dropout > 0 and uniform is None):
+        raise ValueError("corrupt_ranges: noise_std > 0 needs `normal` draws, dropout > 0 `uniform` draws")
+    out = ranges
+    if noise_std > 0:
+        out = out + noise_std * normal
+    if dropout > 0:
+        out = torch.where(uniform < dropout, torch.full_like(out, max_range), out)
+    return out.clamp(0.0, max_range)

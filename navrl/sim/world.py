@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import torch
@@ -9,7 +10,7 @@ from torch import Tensor
 
 from navrl.sim.geometry import boxes_outside_arena, boxes_overlap, square_half
 from navrl.sim.layouts import Arena
-from navrl.sim.lidar import beam_angles, lidar_scan
+from navrl.sim.lidar import beam_angles, corrupt_ranges, lidar_scan
 
 
 @dataclass(frozen=True)
@@ -22,7 +23,11 @@ class Contacts:
 
 
 class World:
-    """Static geometry (arena, obstacles, LIDAR beams) and the batched queries on agent states."""
+    """Static geometry (arena, obstacles, LIDAR beams) and the batched queries on agent states.
+
+    ``noise_std`` (m) and ``dropout`` (probability) describe the LIDAR's imperfections: see
+    :func:`~navrl.sim.lidar.corrupt_ranges`; :meth:`scan` applies them when given random draws.
+    """
 
     def __init__(
         self,
@@ -31,9 +36,12 @@ class World:
         max_range: float,
         dtype: torch.dtype = torch.float32,
         device: torch.device | str = "cpu",
+        noise_std: float = 0.0,
+        dropout: float = 0.0,
     ) -> None:
         self.arena = arena
         self.max_range = float(max_range)
+        self.noise_std, self.dropout = float(noise_std), float(dropout)
         angles = beam_angles(n_beams, dtype=dtype, device=device)
         self.beam_cos, self.beam_sin = torch.cos(angles), torch.sin(angles)
 
@@ -61,11 +69,26 @@ class World:
             static = static & present
         return Contacts(pair, static)
 
-    def scan(self, pose: Tensor, half_size: Tensor, n_sensors: int, present: Tensor | None = None) -> Tensor:
+    @property
+    def noisy(self) -> bool:
+        """Whether the LIDAR corrupts its readings (noise_std > 0 or dropout > 0)."""
+        return self.noise_std > 0 or self.dropout > 0
+
+    def scan(
+        self,
+        pose: Tensor,
+        half_size: Tensor,
+        n_sensors: int,
+        present: Tensor | None = None,
+        normal: Tensor | None = None,
+        uniform: Tensor | None = None,
+    ) -> Tensor:
         """LIDAR of the first ``n_sensors`` agents: pose ``[*B, N, 3]`` -> ``[*B, K, n_beams]`` (m).
 
         Each sensor sees every other agent's square, the walls and the obstacles, not itself, nor
-        agents with ``present [*B, N]`` False (they have left the world).
+        agents with ``present [*B, N]`` False (they have left the world). With a noisy LIDAR,
+        ``normal`` / ``uniform`` ``[*B, K, n_beams]`` are the standard normal / U[0, 1) draws of
+        :func:`~navrl.sim.lidar.corrupt_ranges` (needed for noise_std > 0 / dropout > 0).
         """
         n = pose.shape[-2]
         batch = pose.shape[:-2]
@@ -82,7 +105,8 @@ class World:
             half = torch.cat((half, obs.half.expand(*shape, 2)), -2)
             if visible is not None:
                 visible = torch.cat((visible, visible.new_ones(shape)), -1)
-        return lidar_scan(
+        noisy = self.noisy
+        ranges = lidar_scan(
             pose[..., :n_sensors, :],
             center,
             angle,
@@ -90,9 +114,12 @@ class World:
             self.beam_cos,
             self.beam_sin,
             self.arena.half,
-            self.max_range,
+            math.inf if noisy else self.max_range,  # noise goes on before the clip
             visible,
         )
+        if not noisy:
+            return ranges
+        return corrupt_ranges(ranges, self.max_range, self.noise_std, self.dropout, normal, uniform)
 
 
 _OTHERS_CACHE: dict[tuple[int, int, str], Tensor] = {}

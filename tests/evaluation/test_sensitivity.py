@@ -2,25 +2,28 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import subprocess
 import sys
 
 import pytest
+import torch
 
-from navrl.config.eval_schema import EvalConfig
-from navrl.config.schema import ConfigError
-from navrl.evaluation.runner import cell_game_config
-from navrl.evaluation.scenarios import load_scenario
-from navrl.evaluation.sensitivity import at_point, check_sweep
+from navrl.config.eval_schema import EvalConfig, validate_eval
+from navrl.config.schema import ConfigError, EnvConfig, LidarConfig
+from navrl.evaluation.controllers import build_adversary, check_adversary, check_sensors
+from navrl.evaluation.runner import cell_game_config, run_cell
+from navrl.evaluation.scenarios import load_scenario, with_adversaries
+from navrl.evaluation.sensitivity import at_point, check_points, check_sweep
 from navrl.game import NavigationGame
 from navrl.game.aggressiveness import aggressiveness
 
 
 @pytest.mark.parametrize(("parameter", "value"), [("max_speed", 0.7), ("side", 0.25), ("rho2", 16.0)])
 def test_a_swept_parameter_is_what_the_env_applies(parameter, value):
-    cfg = at_point(EvalConfig(episodes=4, tau=1.0), parameter, value)
+    cfg = at_point(EvalConfig(episodes=4, tau=1.0, adversary_policy="straight"), parameter, value)
     env = NavigationGame(cell_game_config(load_scenario("chasing"), cfg))
     agg = aggressiveness(env.tau, env.cfg.env.aggressiveness)
     got = {
@@ -54,3 +57,88 @@ def test_cli_runs_a_tiny_study(tmp_path):
     still, fast = records
     assert still["success_rate"] > fast["success_rate"]  # a standing chaser is easier to pass
     assert (run / "figures" / "sensitivity_max_speed.png").is_file()
+
+
+@pytest.mark.parametrize(
+    ("parameter", "value", "field"), [("lidar_noise", 0.15, "noise_std"), ("beam_dropout", 0.4, "dropout")]
+)
+def test_a_sensor_point_corrupts_the_navigators_scans(parameter, value, field):
+    cfg = at_point(EvalConfig(episodes=8, tau=1.0, adversary_policy="straight"), parameter, value)
+    env = NavigationGame(cell_game_config(load_scenario("chasing"), cfg))
+    assert getattr(env.cfg.env.lidar, field) == value and getattr(env.world, field) == value
+    td = env.reset()
+    s = td["state"]
+    exact = env.world.scan(s["pose"], s["half_size"], 1)  # no draws: the exact geometry
+    seen = td["navigator", "observation", "lidar"][:, :, -1]
+    changed = (seen != exact) & (exact < 3.0)
+    fraction = float(changed.float().sum() / (exact < 3.0).sum())
+    # Noise moves every beam that sees something; dropout about 40 % of them.
+    assert fraction == (pytest.approx(1.0) if parameter == "lidar_noise" else pytest.approx(value, abs=0.1))
+
+
+def test_a_crowd_point_resizes_the_scenario_and_a_learned_adversary_drives_it(tiny_policy):
+    base = EvalConfig(episodes=3, tau=1.0, adversary_policy=str(tiny_policy), time_limit=0.5)
+    cfg = at_point(base, "n_adversaries", 6)
+    game = cell_game_config(load_scenario("chasing"), cfg)
+    # The tiny policy was trained with 3 adversaries: each sees the protagonist + its 2 nearest.
+    assert game.scenario.n_adversaries == 6 and game.env.adversary_neighbors == 2
+    env = NavigationGame(game)
+    td = build_adversary(str(tiny_policy), game)(env.reset())
+    assert td["adversary", "observation", "agents"].shape == (3, 6, 3, 2)
+    assert td["adversary", "action"].shape == (3, 6, 2)
+    result = run_cell(load_scenario("chasing"), "straight", cfg)
+    assert result.episodes == 3 and result.trajectory["pose"].shape[-2:] == (7, 3)
+
+
+@pytest.mark.parametrize("driver", ["straight", "still"])
+def test_scripted_adversaries_drive_any_crowd(driver):
+    cfg = EvalConfig(episodes=4, tau=1.0, adversary_policy=driver, time_limit=1.0, n_adversaries=7)
+    result = run_cell(load_scenario("chasing"), "straight", cfg)
+    pose = torch.from_numpy(result.trajectory["pose"])[:, 0]  # [T+1, 8, 3], first row
+    gap = torch.linalg.vector_norm(pose[:, 1:, :2] - pose[:, :1, :2], dim=-1)  # [T+1, 7]
+    moved = torch.linalg.vector_norm(pose[-1, 1:, :2] - pose[0, 1:, :2], dim=-1)
+    if driver == "straight":  # every chaser closes in on the protagonist
+        assert bool((gap[-1] < gap[0]).all())
+    else:
+        assert float(moved.max()) == 0.0
+
+
+def test_crowds_that_cannot_be_placed_fail_before_any_episode():
+    cfg = EvalConfig(episodes=8, tau=1.0, adversary_policy="straight")
+    with pytest.raises(
+        ConfigError, match=r"sweep\.n_adversaries=12: 12 adversaries .*scenario\.n_adversaries"
+    ):
+        check_points(cfg, {"n_adversaries": [3.0, 12.0]}, [load_scenario("blocking")])
+    with pytest.raises(ConfigError, match="places its agents explicitly"):
+        with_adversaries(load_scenario("explicit/pass_still"), 5)
+    with pytest.raises(ConfigError, match="has no adversaries"):
+        with_adversaries(load_scenario("swap6"), 5)
+
+
+def test_noise_is_no_sensor_mismatch_but_the_beam_layout_is(tiny_policy):
+    name = str(tiny_policy)
+    check_sensors(name, EnvConfig(lidar=LidarConfig(noise_std=0.2, dropout=0.3)))
+    with pytest.raises(ConfigError, match=r"env\.lidar"):
+        check_sensors(name, EnvConfig(lidar=LidarConfig(n_beams=180)))
+    check_adversary(name, EnvConfig(adversary_neighbors=2))
+    with pytest.raises(ConfigError, match=r"env.adversary_neighbors=4.*allowed null or 2"):
+        check_adversary(name, EnvConfig(adversary_neighbors=4))
+
+
+@pytest.mark.parametrize(
+    ("sweep", "message"),
+    [
+        ({"lidar_noise": [0.0, -0.1]}, r"sweep\.lidar_noise: .*\[0, inf\]"),
+        ({"beam_dropout": [1.2]}, r"sweep\.beam_dropout: .*\[0, 1\]"),
+        ({"n_adversaries": [2.5]}, r"sweep\.n_adversaries: .*integers in range \[1, inf\]"),
+        ({"n_adversaries": [0]}, r"sweep\.n_adversaries"),
+    ],
+)
+def test_bad_sensor_and_crowd_sweeps_name_the_key(sweep, message):
+    with pytest.raises(ConfigError, match=message):
+        check_sweep(sweep)
+
+
+def test_bad_crowd_override_names_the_key():
+    with pytest.raises(ConfigError, match=r"n_adversaries=0.*integer >= 1"):
+        validate_eval(dataclasses.replace(EvalConfig(), n_adversaries=0))
