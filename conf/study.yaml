@@ -21,7 +21,7 @@ sweep:                      # parameter -> values (max_speed m/s, side m, rho2 1
   # LIDAR range noise std (m), the probability that a beam reads "no return", adversaries per row.
   lidar_noise: [0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3]
   beam_dropout: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
-  n_adversaries: [1, 2, 3, 4, 5, 7, 9]
+  n_adversaries: [1.0, 2.0, 3.0, 4.0, 5.0, 7.0, 9.0]   # floats: the sweep is typed list[float]
 parameters: [max_speed, side, rho2, tau]   # which sweeps to run
 figures: true
 env:

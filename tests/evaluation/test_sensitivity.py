@@ -19,6 +19,7 @@ from navrl.evaluation.scenarios import load_scenario, with_adversaries
 from navrl.evaluation.sensitivity import at_point, check_points, check_sweep
 from navrl.game import NavigationGame
 from navrl.game.aggressiveness import aggressiveness
+from navrl.sim import World
 
 
 @pytest.mark.parametrize(("parameter", "value"), [("max_speed", 0.7), ("side", 0.25), ("rho2", 16.0)])
@@ -68,7 +69,8 @@ def test_a_sensor_point_corrupts_the_navigators_scans(parameter, value, field):
     assert getattr(env.cfg.env.lidar, field) == value and getattr(env.world, field) == value
     td = env.reset()
     s = td["state"]
-    exact = env.world.scan(s["pose"], s["half_size"], 1)  # no draws: the exact geometry
+    lidar = env.cfg.env.lidar
+    exact = World(env.world.arena, lidar.n_beams, lidar.max_range).scan(s["pose"], s["half_size"], 1)
     seen = td["navigator", "observation", "lidar"][:, :, -1]
     changed = (seen != exact) & (exact < 3.0)
     fraction = float(changed.float().sum() / (exact < 3.0).sum())

@@ -10,15 +10,17 @@ from torchrl.envs.utils import check_env_specs
 
 from navrl.config import ConfigError
 from navrl.game.observations import adversary_observation
+from navrl.sim import World
 from tests.conftest import act, make_env, place
 
 NOISY = {"env.lidar.noise_std": 0.1, "env.lidar.dropout": 0.2}
 
 
 def _clean_scan(env, td):
-    """The exact LIDAR of the env's state (no noise): ``[B, K, R]``."""
-    s = td["state"]
-    return env.world.scan(s["pose"], s["half_size"], env.n_navigators, s["active"])
+    """The exact LIDAR of the env's state, by a noise-free copy of its world: ``[B, K, R]``."""
+    s, lidar = td["state"], env.cfg.env.lidar
+    world = World(env.world.arena, lidar.n_beams, lidar.max_range)
+    return world.scan(s["pose"], s["half_size"], env.n_navigators, s["active"])
 
 
 def test_zero_noise_keeps_scans_and_layouts_bit_for_bit():
