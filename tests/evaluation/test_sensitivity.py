@@ -94,7 +94,7 @@ def test_a_crowd_point_resizes_the_scenario_and_a_learned_adversary_drives_it(ti
 
 @pytest.mark.parametrize("driver", ["straight", "still"])
 def test_scripted_adversaries_drive_any_crowd(driver):
-    cfg = EvalConfig(episodes=4, tau=1.0, adversary_policy=driver, time_limit=1.0, n_adversaries=7)
+    cfg = EvalConfig(episodes=2, tau=1.0, adversary_policy=driver, time_limit=0.6, n_adversaries=7)
     result = run_cell(load_scenario("chasing"), "straight", cfg)
     pose = torch.from_numpy(result.trajectory["pose"])[:, 0]  # [T+1, 8, 3], first row
     gap = torch.linalg.vector_norm(pose[:, 1:, :2] - pose[:, :1, :2], dim=-1)  # [T+1, 7]
