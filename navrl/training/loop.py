@@ -10,7 +10,7 @@ from typing import Any
 
 import torch
 from omegaconf import OmegaConf
-from tensordict.nn import TensorDictSequential
+from tensordict.nn import TensorDictModuleBase, TensorDictSequential
 from tqdm import tqdm
 
 from navrl.config.schema import PARADIGMS
@@ -27,6 +27,7 @@ from navrl.training.checkpoint import CheckpointError, load_checkpoint, load_mod
 from navrl.training.collectors import EnvFactory, flatten_batch, make_collector
 from navrl.training.curriculum_tau import CurriculumTau
 from navrl.training.evaluate import evaluate_policy
+from navrl.training.frozen import FrozenNavigator
 from navrl.training.loggers import make_logger
 from navrl.training.metrics import batch_metrics
 from navrl.training.plots import plot_training_curves
@@ -41,9 +42,20 @@ def config_dict(cfg: TrainConfig) -> dict[str, Any]:
 
 
 class Trainer:
-    """Trains the navigator and the adversaries of a TrainConfig; see :meth:`run`."""
+    """Trains the navigator and the adversaries of a TrainConfig; see :meth:`run`.
 
-    def __init__(self, cfg: TrainConfig, run_dir: str | Path = ".") -> None:
+    ``frozen_navigator``: any TensorDictModule writing ``("navigator", "action")`` (a baseline, or a
+    learned actor in the mode it is evaluated in). It then drives the navigator unchanged: there is
+    no navigator critic, loss or optimiser, and only freshly initialised adversaries learn (their
+    best response to it; navrl/studies/best_response.py).
+    """
+
+    def __init__(
+        self,
+        cfg: TrainConfig,
+        run_dir: str | Path = ".",
+        frozen_navigator: TensorDictModuleBase | None = None,
+    ) -> None:
         self.cfg = validate_train(cfg)
         self.run_dir = Path(run_dir)
         self.run_dir.mkdir(parents=True, exist_ok=True)
@@ -56,10 +68,16 @@ class Trainer:
         probe = NavigationGame(dataclasses.replace(game, num_envs=1), device=self.device)
         obs, act = probe.full_observation_spec, probe.full_action_spec
         self.adversarial = probe.n_adversaries > 0
-        self.modules: dict[str, torch.nn.Module] = {
-            "navigator_actor": make_navigator_actor(obs, act, cfg.model),
-            "navigator_critic": make_navigator_critic(obs, cfg.model),
-        }
+        self.frozen = frozen_navigator is not None
+        if self.frozen and not (self.adversarial and cfg.algo.train_adversaries):
+            raise ValueError(
+                "a frozen navigator needs adversaries to train: an adversarial scenario and"
+                " algo.train_adversaries=true"
+            )
+        self.modules: dict[str, torch.nn.Module] = {}
+        if not self.frozen:
+            self.modules["navigator_actor"] = make_navigator_actor(obs, act, cfg.model)
+            self.modules["navigator_critic"] = make_navigator_critic(obs, cfg.model)
         if self.adversarial:
             self.modules["adversary_actor"] = make_adversary_actor(obs, act, cfg.model, len(PARADIGMS))
             self.modules["adversary_critic"] = make_adversary_critic(obs, cfg.model, len(PARADIGMS))
@@ -68,15 +86,22 @@ class Trainer:
         s = cfg.schedule
         self.schedule = Schedule(s.name, s.horizon, s.temperature, s.center, s.value, s.levels)
         self.tau = CurriculumTau(self.schedule(0)).to(self.device)
-        parts = [self.tau, self.modules["navigator_actor"]]
+        # The navigator that drives the protagonist: trained here, or frozen (never in self.modules,
+        # so never checkpointed, exported or handed to the learner).
+        self.navigator = (
+            FrozenNavigator(frozen_navigator).to(self.device)
+            if self.frozen
+            else self.modules["navigator_actor"]
+        )
+        parts = [self.tau, self.navigator]
         if self.adversarial:
             parts.append(self.modules["adversary_actor"])
         self.policy = TensorDictSequential(*parts)
         paradigms = tuple(PARADIGMS.index(p) for p in cfg.scenario.paradigms)
         self.learner = PPOLearner(
             cfg.algo,
-            self.modules["navigator_actor"],
-            self.modules["navigator_critic"],
+            self.modules.get("navigator_actor"),
+            self.modules.get("navigator_critic"),
             self.modules.get("adversary_actor"),
             self.modules.get("adversary_critic"),
             paradigms,
@@ -157,19 +182,20 @@ class Trainer:
 
     def summarize(self, wall_s: float) -> dict[str, Any]:
         """Evaluates the trained navigator against tau=1 adversaries (or its scenario) and
-        collects the run's figures."""
-        navigator = self.modules["navigator_actor"]
+        collects the run's figures (``eval_episodes`` = 0 skips the evaluation)."""
         adversary = self.modules.get("adversary_actor")
         game = dataclasses.replace(self.cfg.game(), device=str(self.device))  # next to the models
         results = {
             tau: evaluate_policy(
                 game,
-                navigator,
+                self.navigator,
                 adversary,
                 tau=tau,
                 episodes_per_paradigm=self.cfg.eval_episodes,
                 seed=self.cfg.seed + 777,
             )
+            if self.cfg.eval_episodes > 0
+            else None
             for tau in (0.0, 1.0)
         }
         fps = [h["frames_per_s"] for h in self.history]
@@ -180,6 +206,7 @@ class Trainer:
             "wall_s": wall_s,
             "mean_frames_per_s": sum(fps) / len(fps) if fps else 0.0,
             "final_tau": float(self.tau.tau),
+            "frozen_navigator": self.frozen,
             "eval_tau0": results[0.0],
             "eval_tau1": results[1.0],
             "last_train_success_rate": self.history[-1].get("success_rate") if self.history else None,
@@ -217,6 +244,8 @@ class Trainer:
         self.generator.set_state(payload["rng"]["trainer"])
 
     def export_policy(self, path: str | Path) -> Path:
-        """Actors only (no critics, no optimiser state) with the config: what ships in the repo."""
+        """Actors only (no critics, no optimiser state) with the config: what ships in the repo.
+        With a frozen navigator only the adversary actor is saved (``frozen_navigator: True``)."""
         actors = {n: m.state_dict() for n, m in self.modules.items() if n.endswith("_actor")}
-        return save_checkpoint(path, {"modules": actors, "config": config_dict(self.cfg), "tau": 1.0})
+        payload = {"modules": actors, "config": config_dict(self.cfg), "tau": 1.0}
+        return save_checkpoint(path, payload | {"frozen_navigator": self.frozen})

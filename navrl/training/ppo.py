@@ -1,8 +1,9 @@
 """PPO per group: GAE on the collected [rows, time] batch, then clipped updates on minibatches.
 
-The navigator group has one actor/critic. Adversaries have one actor/critic per paradigm (routed by
-``("state", "paradigm")``); their loss is evaluated separately on each paradigm's rows, so each
-paradigm's parameters learn only from its own rows and advantages are normalised per paradigm.
+The navigator group has one actor/critic (none when it is frozen). Adversaries have one
+actor/critic per paradigm (routed by ``("state", "paradigm")``); their loss is evaluated separately
+on each paradigm's rows, so each paradigm's parameters learn only from its own rows and advantages
+are normalised per paradigm.
 """
 
 from __future__ import annotations
@@ -96,19 +97,21 @@ class PPOLearner:
     def __init__(
         self,
         cfg: AlgoConfig,
-        navigator_actor: nn.Module,
-        navigator_critic: TensorDictModule,
+        navigator_actor: nn.Module | None,
+        navigator_critic: TensorDictModule | None,
         adversary_actor: nn.Module | None = None,
         adversary_critic: TensorDictModule | None = None,
         paradigms: tuple[int, ...] = (0, 1, 2),
     ) -> None:
+        """``navigator_actor``/``navigator_critic`` None: a frozen navigator (best-response runs);
+        it then has no loss and no optimiser, and only the adversaries learn."""
         self.cfg = cfg
-        nav_params = list(navigator_actor.parameters()) + list(navigator_critic.parameters())
-        self.learners = {
-            "navigator": _make_learner(
+        self.learners: dict[str, GroupLearner] = {}
+        if navigator_actor is not None and navigator_critic is not None:
+            nav_params = list(navigator_actor.parameters()) + list(navigator_critic.parameters())
+            self.learners["navigator"] = _make_learner(
                 "navigator", navigator_actor, navigator_critic, cfg, {"": nav_params}, None
             )
-        }
         if adversary_actor is not None and adversary_critic is not None:
             sets = {
                 f"/p{p}": paradigm_parameters(adversary_actor, p) + paradigm_parameters(adversary_critic, p)
@@ -121,7 +124,7 @@ class PPOLearner:
     @property
     def trained_groups(self) -> list[str]:
         """Groups whose parameters this learner updates."""
-        groups = ["navigator"]
+        groups = [g for g in ("navigator",) if g in self.learners]
         if "adversary" in self.learners and self.cfg.train_adversaries:
             groups.append("adversary")
         return groups

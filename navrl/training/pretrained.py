@@ -56,7 +56,8 @@ def load_policy(name_or_path: str | Path) -> tuple[dict[str, torch.nn.Module], T
     """Actors of a shipped name (``navrl_discrete``) or a ``policy.pt`` path, and their config.
 
     Returns ``({"navigator_actor": ..., "adversary_actor": ...}, config)``; adversaries are absent
-    for multi-robot policies.
+    for multi-robot policies, the navigator for best-response adversaries (trained against a frozen
+    navigator: ``frozen_navigator`` in the file).
     """
     path = Path(name_or_path)
     if not path.suffix:
@@ -69,7 +70,9 @@ def load_policy(name_or_path: str | Path) -> tuple[dict[str, torch.nn.Module], T
     )
     probe = NavigationGame(dataclasses.replace(cfg.game(), num_envs=1))
     obs, act = probe.full_observation_spec, probe.full_action_spec
-    actors: dict[str, torch.nn.Module] = {"navigator_actor": make_navigator_actor(obs, act, cfg.model)}
+    actors: dict[str, torch.nn.Module] = {}
+    if not payload.get("frozen_navigator", False):
+        actors["navigator_actor"] = make_navigator_actor(obs, act, cfg.model)
     if probe.n_adversaries:
         actors["adversary_actor"] = make_adversary_actor(obs, act, cfg.model, len(PARADIGMS))
     load_modules(actors, payload["modules"], str(path))
