@@ -18,6 +18,13 @@ sweep:                      # parameter -> values (max_speed m/s, side m, rho2 1
   rho2: [0.2, 1.0, 4.0, 16.0, 64.0, 250.0, 1000.0]
   tau: [0.0, 0.17, 0.33, 0.5, 0.67, 0.83, 1.0]
 parameters: [max_speed, side, rho2, tau]   # which sweeps to run
+# -- best_response: fresh adversaries trained against each frozen controller, then evaluated
+#   navrl-study best_response "controllers=[navrl_sigmoid,cadrl,orca,straight]" \
+#     "scenarios=[chasing,blocking,crossing]" adversary_policy=navrl_sigmoid best_response.frames=150000
+best_response:
+  frames: 200000            # training frames per (controller, seed), rounded up to whole iterations
+  seeds: [0]                # the same seeds (adversary initialisation, env layouts) for every controller
+  train_overrides: [algo=ppo_tuned]   # conf/train.yaml overrides (not scenario/schedule/seed/iterations)
 figures: true
 env:
   compile: false
