@@ -23,6 +23,13 @@ sweep:                      # parameter -> values (max_speed m/s, side m, rho2 1
   beam_dropout: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
   n_adversaries: [1.0, 2.0, 3.0, 4.0, 5.0, 7.0, 9.0]   # floats: the sweep is typed list[float]
 parameters: [max_speed, side, rho2, tau]   # which sweeps to run
+# -- best_response: fresh adversaries trained against each frozen controller, then evaluated
+#   navrl-study best_response "controllers=[navrl_sigmoid,cadrl,orca,straight]" \
+#     "scenarios=[chasing,blocking,crossing]" adversary_policy=navrl_sigmoid best_response.frames=150000
+best_response:
+  frames: 200000            # training frames per (controller, seed), rounded up to whole iterations
+  seeds: [0]                # the same seeds (adversary initialisation, env layouts) for every controller
+  train_overrides: [algo=ppo_tuned]   # conf/train.yaml overrides (not scenario/schedule/seed/iterations)
 figures: true
 env:
   compile: false
