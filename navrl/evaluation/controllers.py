@@ -50,6 +50,11 @@ def check_controller(name: str, env: EnvConfig | None = None) -> None:
         return
     if name in LEARNED or name.endswith(".pt"):
         check_policy(name, "controller")
+        if "navigator_actor" not in _load(name):
+            raise ConfigError(
+                f"controller {name!r} has no navigator actor (adversaries trained against a frozen"
+                " controller, e.g. by navrl-study best_response?): use it as adversary_policy"
+            )
         if env is not None:
             check_sensors(name, env)
         return

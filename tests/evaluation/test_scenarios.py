@@ -163,3 +163,16 @@ def test_learned_policies_drive_navigators_and_adversaries(tiny_policy):
     c, d = run_cell(sc, str(tiny_policy), sampled), run_cell(sc, str(tiny_policy), sampled)
     assert (c.trajectory["pose"] == d.trajectory["pose"]).all()  # sampled, but seeded per cell
     assert set(a.records.outcome.tolist()) <= {SUCCESS, COLLISION, 3, 4}
+
+
+def test_an_adversary_only_policy_as_controller_fails_with_a_clear_error(tmp_path):
+    from navrl.evaluation.controllers import check_adversary, check_controller
+    from navrl.training.checkpoint import load_checkpoint, save_checkpoint
+    from tests.evaluation.conftest import save_tiny_policy
+
+    payload = load_checkpoint(save_tiny_policy(tmp_path / "both.pt"))
+    del payload["modules"]["navigator_actor"]
+    path = save_checkpoint(tmp_path / "adversaries.pt", payload | {"frozen_navigator": True})
+    with pytest.raises(ConfigError, match=r"no navigator actor.*adversary_policy"):
+        check_controller(str(path))
+    check_adversary(str(path))  # what it is for
