@@ -14,6 +14,7 @@ import numpy as np
 from navrl.evaluation.metrics import METRICS, summarize
 
 if TYPE_CHECKING:
+    from navrl.config.eval_schema import EvalConfig
     from navrl.evaluation.runner import CellResult
 
 
@@ -47,6 +48,14 @@ def cell_record(
     record |= summarize(result.records, goal_radius, v_ref, level, samples, seed)
     record |= {"sim_steps": result.steps, "wall_s": round(result.wall_s, 3)}
     return record
+
+
+def evaluated_record(result: CellResult, cfg: EvalConfig) -> dict[str, Any]:
+    """:func:`cell_record` with the measuring settings (goal radius, v_ref, CI level, bootstrap
+    samples, seed) of the evaluation config ``cfg``."""
+    return cell_record(
+        result, cfg.env.rewards.goal_radius, cfg.v_ref, cfg.ci_level, cfg.bootstrap_samples, cfg.seed
+    )
 
 
 def _clean(value: Any) -> Any:

@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 from navrl.config.eval_schema import EvalConfig, validate_eval
 from navrl.config.schema import ConfigError
-from navrl.evaluation.report import cell_record
+from navrl.evaluation.report import evaluated_record
 from navrl.evaluation.runner import cell_game_config, run_cell
 from navrl.evaluation.scenarios import EvalScenario
 from navrl.evaluation.suite import preflight
@@ -117,14 +117,7 @@ def run_sensitivity(
         bar.set_postfix_str(f"{parameter}={value:g} {sc.name} x {controller}")
         point = at_point(cfg, parameter, value)
         result = run_cell(sc, controller, point)
-        record = cell_record(
-            result,
-            point.env.rewards.goal_radius,
-            point.v_ref,
-            point.ci_level,
-            point.bootstrap_samples,
-            point.seed,
-        )
+        record = evaluated_record(result, point)
         records.append({"parameter": parameter, "value": float(value), **record})
     (run_dir / "sensitivity.json").write_text(json.dumps(records, indent=2))
     if cfg.figures:

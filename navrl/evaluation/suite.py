@@ -16,7 +16,7 @@ from navrl.config.schema import ConfigError
 from navrl.evaluation.controllers import check_adversary, check_controller
 from navrl.evaluation.plots import META, replot
 from navrl.evaluation.report import (
-    cell_record,
+    evaluated_record,
     save_trajectories,
     write_results,
 )
@@ -75,16 +75,7 @@ def run_evaluation(cfg: EvalConfig, run_dir: str | Path, progress: bool = True) 
         bar.set_postfix_str(f"{sc.name} x {controller}")
         result = run_cell(sc, controller, cfg)
         results.append(result)
-        records.append(
-            cell_record(
-                result,
-                cfg.env.rewards.goal_radius,
-                cfg.v_ref,
-                cfg.ci_level,
-                cfg.bootstrap_samples,
-                cfg.seed,
-            )
-        )
+        records.append(evaluated_record(result, cfg))
     write_results(records, run_dir)
     save_trajectories(results, run_dir)
     meta = {

@@ -32,7 +32,7 @@ from navrl.config.study_schema import StudyConfig, best_response_train_config
 from navrl.evaluation.controllers import build_controller
 from navrl.evaluation.outcomes import SUCCESS
 from navrl.evaluation.records import EpisodeRecords
-from navrl.evaluation.report import cell_record, label
+from navrl.evaluation.report import evaluated_record, label
 from navrl.evaluation.runner import CellResult, run_cell
 from navrl.evaluation.scenarios import EvalScenario
 from navrl.evaluation.suite import preflight
@@ -103,14 +103,7 @@ def pooled(results: list[CellResult]) -> CellResult:
 
 
 def _record(study: StudyConfig, result: CellResult, adversaries: str, source: list[str]) -> dict[str, Any]:
-    rec = cell_record(
-        result,
-        study.env.rewards.goal_radius,
-        study.v_ref,
-        study.ci_level,
-        study.bootstrap_samples,
-        study.seed,
-    )
+    rec = evaluated_record(result, study)
     return {**rec, "adversaries": adversaries, "adversary_policy": source}
 
 
