@@ -58,11 +58,14 @@ def evaluated_record(result: CellResult, cfg: EvalConfig) -> dict[str, Any]:
     )
 
 
-def _clean(value: Any) -> Any:
+def json_safe(value: Any) -> Any:
+    """``value`` with every non-finite float (nested in dicts, lists, tuples) as None: valid JSON."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
-    if isinstance(value, list):
-        return [_clean(v) for v in value]
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
     return value
 
 
@@ -70,7 +73,7 @@ def write_results(records: list[dict[str, Any]], run_dir: str | Path) -> tuple[P
     """Writes results.json (a list of records; NaN as null) and results.csv (CIs as _low/_high)."""
     run_dir = Path(run_dir)
     js = run_dir / RESULTS_JSON
-    js.write_text(json.dumps([{k: _clean(v) for k, v in r.items()} for r in records], indent=2))
+    js.write_text(json.dumps(json_safe(records), indent=2))
     flat = []
     for r in records:
         row = {}

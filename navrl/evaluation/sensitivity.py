@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 from navrl.config.eval_schema import EvalConfig, validate_eval
 from navrl.config.schema import ConfigError
-from navrl.evaluation.report import evaluated_record
+from navrl.evaluation.report import evaluated_record, json_safe
 from navrl.evaluation.runner import cell_game_config, run_cell
 from navrl.evaluation.scenarios import EvalScenario
 from navrl.evaluation.suite import preflight
@@ -119,7 +119,7 @@ def run_sensitivity(
         result = run_cell(sc, controller, point)
         record = evaluated_record(result, point)
         records.append({"parameter": parameter, "value": float(value), **record})
-    (run_dir / "sensitivity.json").write_text(json.dumps(records, indent=2))
+    (run_dir / "sensitivity.json").write_text(json.dumps(json_safe(records), indent=2))
     if cfg.figures:
         plot_sensitivity(records, run_dir / "figures")
     return records

@@ -13,6 +13,7 @@ import csv
 import dataclasses
 import hashlib
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,7 @@ from tqdm import tqdm
 from navrl.config.schema import ConfigError
 from navrl.config.study_schema import StudyConfig
 from navrl.evaluation.records import SUCCESS
+from navrl.evaluation.report import json_safe
 from navrl.evaluation.runner import run_cell
 from navrl.evaluation.suite import preflight
 
@@ -135,25 +137,26 @@ def aggregate(
     alpha = (1 - level) / 2
     columns = [*scenarios, ALL]
 
+    by_row = {row: sorted((r for r in finished if r.row == row), key=lambda r: r.seed) for row in rows}
+    reference = by_row[reference_row][0] if reference_row in by_row else None
+
     def counts_of(row: str, column: str) -> np.ndarray:
-        chosen = sorted((r for r in finished if r.row == row), key=lambda r: r.seed)
+        """(successes, episodes) per seed ``[S, 2]`` of ``row`` in ``column`` (ALL: every scenario)."""
         if column == ALL:
-            return np.array(
-                [[sum(c[0] for c in r.counts.values()), sum(c[1] for c in r.counts.values())] for r in chosen]
-            )
-        return np.array([r.counts[column] for r in chosen])
+            return np.array([np.sum(list(r.counts.values()), axis=0) for r in by_row[row]])
+        return np.array([r.counts[column] for r in by_row[row]])
 
     draws = {(row, c): bootstrap_seed_means(counts_of(row, c), samples, rng) for row in rows for c in columns}
     records = []
     for row in rows:
-        members = sorted((r for r in finished if r.row == row), key=lambda r: r.seed)
-        reference = next((r for r in finished if r.row == reference_row), None)
+        members = by_row[row]
+        summaries = [r.summary for r in members if r.summary]
         record: dict[str, Any] = {
             "row": row,
             "seeds": [r.seed for r in members],
             "changes": config_difference(members[0].config, reference.config) if reference else "-",
-            "wall_s": float(np.mean([r.summary["wall_s"] for r in members if r.summary] or [np.nan])),
-            "frames": int(np.mean([r.summary["frames"] for r in members if r.summary] or [0])),
+            "wall_s": float(np.mean([x["wall_s"] for x in summaries])) if summaries else math.nan,
+            "frames": int(np.mean([x["frames"] for x in summaries])) if summaries else 0,
         }
         for column in columns:
             c = counts_of(row, column)
@@ -356,7 +359,7 @@ def run_ablation(study: StudyConfig, run_dir: str | Path, progress: bool = True)
         ],
         "unfinished": unfinished,
     }
-    (run_dir / "ablation.json").write_text(json.dumps(payload, indent=2))
+    (run_dir / "ablation.json").write_text(json.dumps(json_safe(payload), indent=2))
     (run_dir / "ablation.md").write_text(table + "\n")
     with open(run_dir / "ablation.csv", "w", newline="") as f:
         writer = csv.writer(f)

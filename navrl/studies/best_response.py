@@ -32,7 +32,7 @@ from navrl.config.study_schema import StudyConfig, best_response_train_config
 from navrl.evaluation.controllers import build_controller
 from navrl.evaluation.outcomes import SUCCESS
 from navrl.evaluation.records import EpisodeRecords
-from navrl.evaluation.report import evaluated_record, label
+from navrl.evaluation.report import evaluated_record, json_safe, label
 from navrl.evaluation.runner import CellResult, run_cell
 from navrl.evaluation.scenarios import EvalScenario
 from navrl.evaluation.suite import preflight
@@ -263,7 +263,7 @@ def run_best_response(study: StudyConfig, run_dir: str | Path) -> str:
         "adversary_deterministic": study.adversary_deterministic,
     }
     payload = {"meta": meta, "training": training, "rows": rows, "records": records}
-    (run_dir / JSON_NAME).write_text(json.dumps(_clean(payload), indent=2))
+    (run_dir / JSON_NAME).write_text(json.dumps(json_safe(payload), indent=2))
     write_csv(rows, run_dir / CSV_NAME)
     table = markdown(rows, study.adversary_policy)
     (run_dir / MD_NAME).write_text(table + "\n")
@@ -272,14 +272,3 @@ def run_best_response(study: StudyConfig, run_dir: str | Path) -> str:
         title = f"best-response adversaries ({budget}, tau={study.tau:g})"
         plot_best_response(rows, run_dir / "figures" / FIGURE, title)
     return f"## best response (tau={study.tau:g}, {budget})\n{table}"
-
-
-def _clean(value: Any) -> Any:
-    """``value`` with every non-finite float (nested in dicts and lists) as None (valid JSON)."""
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_clean(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value

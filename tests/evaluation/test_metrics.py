@@ -158,3 +158,14 @@ def test_bootstrap_is_seeded_and_resamples_whole_rows():
     by_record = bootstrap_mean_interval(tied, mask, np.arange(60), samples=2000, seed=0)
     assert (by_row[1] - by_row[0]) > 1.4 * (by_record[1] - by_record[0])
     assert all(math.isnan(v) for v in bootstrap_mean_interval(values, ~mask, groups))
+
+
+def test_json_safe_turns_every_nested_non_finite_float_into_null():
+    import json
+    import math
+
+    from navrl.evaluation.report import json_safe
+
+    value = {"a": math.nan, "b": [1.0, math.inf, {"c": (-math.inf, 2)}], "d": "x"}
+    text = json.dumps(json_safe(value), allow_nan=False)  # raises on any NaN/inf left
+    assert json.loads(text) == {"a": None, "b": [1.0, None, {"c": [None, 2]}], "d": "x"}
