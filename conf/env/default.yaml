@@ -42,3 +42,16 @@ rewards:
   adversary_closing_weight: 2.5
   adversary_hit_reward: 15.0
   blocking_progress_weight: 2.5
+# Who drives a training row's adversaries (navrl/game/scripted.py). Both fractions 0: the learned
+# adversaries everywhere and the curriculum's tau in every row (the paper's game).
+opponents:
+  scripted_fraction: 0.0   # rows whose adversaries play a scripted strategy (drawn per row at reset)
+  strategies: [pursuit, lead, blocker]
+  tau_rehearsal: 0.0       # rows whose tau is drawn from U[0, tau] at reset
+  speed_scale: [0.6, 1.0]  # scripted speed in training rows: v_max(tau) x U[speed_scale]
+  lead_horizon: 3.0        # s, interception look-ahead
+  guard_distance: [0.8, 2.0]  # m, blocker posts from the goal on the robot-goal line
+  guard_spacing: 0.6       # m between blockers' posts
+  charge_radius: 1.0       # m, a blocker charges a robot this close
+  arrive_gain: 1.5         # 1/s, a blocker slows near its post
+  post_tolerance: 0.15     # m, a blocker on its post faces the robot

@@ -8,10 +8,11 @@ from typing import Any
 
 from hydra.core.config_store import ConfigStore
 
-from navrl.config.schema import EnvConfig, fail, validate_env
+from navrl.config.schema import SCRIPTED_STRATEGIES, EnvConfig, fail, validate_env
 
-# Adversary drivers that need no checkpoint: zero action, or chase the protagonist in a straight line.
-SCRIPTED_ADVERSARIES = ("still", "straight")
+# Adversary drivers that need no checkpoint: zero action, chase the protagonist in a straight line,
+# or a scripted strategy with exact positions (navrl/game/scripted.py) at the row's v_max(tau).
+SCRIPTED_ADVERSARIES = ("still", "straight", *SCRIPTED_STRATEGIES)
 
 
 @dataclass

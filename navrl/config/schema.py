@@ -95,6 +95,32 @@ class RewardConfig:
 
 
 ADVERSARY_CRASH_RULES = ("remove", "end_row")
+# Hand-written adversary strategies (navrl/game/scripted.py); a row's ("state", "opponent") code is
+# 0 for the learned adversaries and 1 + the strategy's index here for a scripted one.
+SCRIPTED_STRATEGIES = ("pursuit", "lead", "blocker")
+
+
+@dataclass
+class OpponentConfig:
+    """Who drives the adversaries of a training row, and the scripted strategies' constants.
+
+    At each reset a row's adversaries become scripted with probability ``scripted_fraction`` (one
+    of ``strategies``, uniformly); the others stay learned. With probability ``tau_rehearsal`` a
+    row's tau is drawn uniformly from [0, tau] instead of taking the curriculum's tau (rehearsal of
+    weaker adversaries once the schedule has moved on). Both 0: no draws, rollouts as before.
+    """
+
+    scripted_fraction: float = 0.0
+    strategies: list[str] = field(default_factory=lambda: list(SCRIPTED_STRATEGIES))
+    tau_rehearsal: float = 0.0
+    # Training rows: scripted speed = v_max(tau) * speed_scale, drawn per row (evaluation: 1).
+    speed_scale: list[float] = field(default_factory=lambda: [0.6, 1.0])
+    lead_horizon: float = 3.0  # s, how far ahead interception looks
+    guard_distance: list[float] = field(default_factory=lambda: [0.8, 2.0])  # m from the goal
+    guard_spacing: float = 0.6  # m between neighbouring blockers' posts
+    charge_radius: float = 1.0  # m: a blocker charges a protagonist this close
+    arrive_gain: float = 1.5  # 1/s: a blocker slows to gain * distance near its post
+    post_tolerance: float = 0.15  # m: a blocker this close to its post turns to face the protagonist
 
 
 @dataclass
@@ -121,6 +147,7 @@ class EnvConfig:
     # `adversary_neighbors` other adversaries (null: all M-1 of them, in agent order). Lets a policy
     # trained with M adversaries (M-1 neighbours) drive crowds of any size.
     adversary_neighbors: int | None = None
+    opponents: OpponentConfig = field(default_factory=OpponentConfig)
 
 
 @dataclass
@@ -227,7 +254,26 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
     if agg.rho2[0] <= 0:
         fail(f"{prefix}.aggressiveness.rho2[0]", agg.rho2[0], "(0, inf]")
     _check_range(f"{prefix}.rewards.goal_radius", cfg.rewards.goal_radius, 0.0, low_open=True)
+    validate_opponents(cfg.opponents, f"{prefix}.opponents")
     _check_range(f"{prefix}.rewards.angular_threshold", cfg.rewards.angular_threshold, 0.0)
+
+
+def validate_opponents(cfg: OpponentConfig, prefix: str = "env.opponents") -> None:
+    """Checks an OpponentConfig; raises ConfigError naming the key and allowed range."""
+    _check_range(f"{prefix}.scripted_fraction", cfg.scripted_fraction, 0.0, 1.0)
+    _check_range(f"{prefix}.tau_rehearsal", cfg.tau_rehearsal, 0.0, 1.0)
+    if not cfg.strategies:
+        fail(f"{prefix}.strategies", cfg.strategies, f"a non-empty subset of {list(SCRIPTED_STRATEGIES)}")
+    for i, name in enumerate(cfg.strategies):
+        if name not in SCRIPTED_STRATEGIES:
+            fail(f"{prefix}.strategies[{i}]", name, f"one of {list(SCRIPTED_STRATEGIES)}")
+    _check_pair(f"{prefix}.speed_scale", cfg.speed_scale, 0.0, 1.0)
+    _check_range(f"{prefix}.lead_horizon", cfg.lead_horizon, 0.0)
+    _check_pair(f"{prefix}.guard_distance", cfg.guard_distance, 0.0)
+    _check_range(f"{prefix}.guard_spacing", cfg.guard_spacing, 0.0)
+    _check_range(f"{prefix}.charge_radius", cfg.charge_radius, 0.0)
+    _check_range(f"{prefix}.arrive_gain", cfg.arrive_gain, 0.0, low_open=True)
+    _check_range(f"{prefix}.post_tolerance", cfg.post_tolerance, 0.0)
 
 
 def validate_scenario(cfg: ScenarioConfig, env: EnvConfig, prefix: str = "scenario") -> None:

@@ -9,7 +9,7 @@ from hydra.core.config_store import ConfigStore
 from navrl.config.eval_schema import EvalConfig
 from navrl.config.schema import fail
 
-STUDY_KINDS = ("sensitivity", "ablation", "best_response")
+STUDY_KINDS = ("sensitivity", "ablation", "best_response", "robust")
 
 
 # -- best_response: fresh adversaries trained against each frozen controller (navrl/studies/best_response.py).
@@ -88,6 +88,69 @@ def validate_best_response(cfg: StudyConfig) -> None:
         raise ConfigError(f"best_response.train_overrides={br.train_overrides!r}: {err}") from err
 
 
+# -- robust: every controller against named adversary sets on the same seeded episodes
+# (navrl/studies/robust.py).
+SET_KINDS = ("co-trained", "authors", "scripted", "crowd", "other")
+
+
+@dataclass
+class AdversarySet:
+    """One adversary set of the robustness suite, always at tau = 1 (sizes and perception from
+    ``env.aggressiveness`` unless set here)."""
+
+    name: str = ""
+    kind: str = "other"  # one of SET_KINDS: how the set is grouped in tables
+    adversary_policy: str = "navrl_discrete"  # a policy with adversaries or a scripted driver
+    max_speed: float | None = None  # m/s at tau = 1 (env.aggressiveness.max_speed = [0, v])
+    side: float | None = None  # m, square side at tau = 1
+    # rho^2 (1/m^2) at tau = 1 per scenario name ("*": every other scenario); learned adversaries only.
+    rho2: dict[str, float] = field(default_factory=dict)
+    n_adversaries: int | None = None  # adversaries per row (null: the scenario's own)
+
+
+@dataclass
+class SuiteConfig:
+    """The robustness suite: the sets, which of them to run, and where cell results are cached."""
+
+    sets: list[AdversarySet] = field(default_factory=list)
+    only: list[str] = field(default_factory=list)  # set names to run (empty: every set)
+    # Cell results are cached here (null: <run dir>/cells): a rerun with another controller list
+    # evaluates only the new cells.
+    cache_dir: str | None = None
+
+    @property
+    def selected(self) -> list[AdversarySet]:
+        """The sets to run, in ``sets`` order."""
+        return [s for s in self.sets if not self.only or s.name in self.only]
+
+
+def validate_suite(cfg: SuiteConfig, prefix: str = "suite") -> None:
+    """Checks ``suite.*``: named, distinct sets of known kinds with positive values."""
+    import math
+
+    names = [s.name for s in cfg.sets]
+    if not cfg.sets:
+        fail(f"{prefix}.sets", cfg.sets, "a non-empty list of adversary sets")
+    if len(set(names)) != len(names) or not all(names):
+        fail(f"{prefix}.sets", names, "distinct, non-empty set names")
+    unknown = sorted(set(cfg.only) - set(names))
+    if unknown:
+        fail(f"{prefix}.only", unknown, f"names among {names}")
+    for i, s in enumerate(cfg.sets):
+        key = f"{prefix}.sets[{i}]"
+        if s.kind not in SET_KINDS:
+            fail(f"{key}.kind", s.kind, f"one of {list(SET_KINDS)}")
+        for name in ("max_speed", "side"):
+            v = getattr(s, name)
+            if v is not None and not (math.isfinite(v) and v > 0):
+                fail(f"{key}.{name}", v, "null or (0, inf)")
+        for scen, v in s.rho2.items():
+            if not (math.isfinite(v) and v > 0):
+                fail(f"{key}.rho2.{scen}", v, "(0, inf) 1/m^2")
+        if s.n_adversaries is not None and s.n_adversaries < 1:
+            fail(f"{key}.n_adversaries", s.n_adversaries, "null or an integer >= 1")
+
+
 @dataclass
 class StudyConfig(EvalConfig):
     """A study of ``kind``; the evaluation keys (scenarios, episodes, adversaries, tau) are shared."""
@@ -105,6 +168,8 @@ class StudyConfig(EvalConfig):
     reference_row: str = "reference"
     # -- best_response: see BestResponseConfig (``best_response.frames=150000``).
     best_response: BestResponseConfig = field(default_factory=BestResponseConfig)
+    # -- robust: see SuiteConfig (``suite.only=[pursuit_1.0]``, ``suite.cache_dir=...``).
+    suite: SuiteConfig = field(default_factory=SuiteConfig)
 
     @property
     def selected_sweep(self) -> dict[str, list[float]]:
@@ -134,6 +199,8 @@ def validate_study(cfg: StudyConfig) -> StudyConfig:
             fail("row_key", cfg.row_key, "the name of the override that names a run's row, e.g. ablation")
     if cfg.kind == "best_response":
         validate_best_response(cfg)
+    if cfg.kind == "robust":
+        validate_suite(cfg.suite)
     validate_eval(cfg)
     return cfg
 

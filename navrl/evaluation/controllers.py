@@ -16,8 +16,16 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from navrl.baselines import available_controllers, make_controller, straight_to_goal_command
 from navrl.config.eval_schema import SCRIPTED_ADVERSARIES
-from navrl.config.schema import LIDAR_NOISE_KEYS, ConfigError, EnvConfig, GameConfig, LidarConfig
+from navrl.config.schema import (
+    LIDAR_NOISE_KEYS,
+    SCRIPTED_STRATEGIES,
+    ConfigError,
+    EnvConfig,
+    GameConfig,
+    LidarConfig,
+)
 from navrl.game.observations import goal_polar
+from navrl.game.scripted import ScriptedAdversary
 
 NAV, ADV = "navigator", "adversary"
 # Shipped learned navigator policies (navrl/pretrained/<name>.pt).
@@ -161,7 +169,8 @@ class _Chase(nn.Module):
 
 
 def build_adversary(name: str, game: GameConfig, deterministic: bool = False) -> TensorDictModuleBase:
-    """A driver writing ``("adversary", "action")`` [B, M, 2]: ``still``, ``straight`` or a policy."""
+    """A driver writing ``("adversary", "action")`` [B, M, 2]: ``still``, ``straight``, a scripted
+    strategy (``pursuit``, ``lead``, ``blocker``) or a policy."""
     if name == "still":
         return TensorDictModule(
             _Still(), in_keys=[(ADV, "observation", "velocity")], out_keys=[(ADV, "action")]
@@ -170,6 +179,8 @@ def build_adversary(name: str, game: GameConfig, deterministic: bool = False) ->
         env = game.env
         chase = _Chase(1, max(env.aggressiveness.max_speed), env.limits.adversary_omega_max)
         return TensorDictModule(chase, in_keys=[("state", "pose")], out_keys=[(ADV, "action")])
+    if name in SCRIPTED_STRATEGIES:
+        return ScriptedAdversary(game.env, 1, name)
     return WithExploration(_load(name)["adversary_actor"], deterministic)
 
 

@@ -29,12 +29,13 @@ from omegaconf import OmegaConf
 from tensordict import TensorDict
 
 from navrl.config import CONF_DIR
+from navrl.config.eval_schema import SCRIPTED_ADVERSARIES
 from navrl.config.schema import PARADIGMS, ConfigError, EnvConfig, ScenarioConfig
 from navrl.game.aggressiveness import aggressiveness
 from navrl.sim.geometry import boxes_outside_arena, boxes_overlap, square_half
 
 TEST = "test"
-ADVERSARY_DRIVERS = ("policy", "still", "straight")
+ADVERSARY_DRIVERS = ("policy", *SCRIPTED_ADVERSARIES)
 EXPLICIT_KEYS = ("starts", "goals", "half_sizes", "controllers", "paradigm")
 
 

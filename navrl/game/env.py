@@ -7,7 +7,7 @@ from tensordict import TensorDict, TensorDictBase
 from torch import Tensor
 from torchrl.envs import EnvBase
 
-from navrl.config.schema import PARADIGMS, GameConfig, validate
+from navrl.config.schema import PARADIGMS, SCRIPTED_STRATEGIES, GameConfig, validate
 from navrl.game.aggressiveness import aggressiveness
 from navrl.game.dynamics import GameDynamics
 from navrl.game.observations import adversary_view_size, goal_polar
@@ -52,7 +52,9 @@ class NavigationGame(EnvBase):
                                                                   crashed (bool: touched another
                                                                   adversary, a wall or an obstacle)
         ("state", "pose" | "velocity" | "half_size" | "goal" | "tau" | "paradigm" | "active" |
-         "step_count")                              privileged: centralised baselines only
+         "step_count" | "opponent" | "opponent_draw")  privileged: centralised baselines only;
+                                                    opponent: 0 learned adversaries, 1 + index in
+                                                    SCRIPTED_STRATEGIES (env.opponents)
         "done" | "terminated" | "truncated"         [B, 1]
 
     With ``env.lidar.noise_std`` / ``env.lidar.dropout`` > 0 every fresh navigator scan gets range
@@ -110,6 +112,8 @@ class NavigationGame(EnvBase):
             "_goal": torch.zeros(b, k, 2, device=device),
             "_active": torch.ones(b, n, dtype=torch.bool, device=device),
             "_steps": torch.zeros(b, dtype=torch.int64, device=device),
+            "_opponent": torch.zeros(b, dtype=torch.int64, device=device),
+            "_opponent_draw": torch.full((b,), 0.5, device=device),
             "_scans": torch.zeros(b, k, f, r, device=device),
             "_goal_dist": torch.zeros(b, k, device=device),
             "_adv_dist": torch.zeros(b, self.n_adversaries, device=device),
@@ -269,7 +273,7 @@ class NavigationGame(EnvBase):
 
     def _reset_rows(self, rows: Tensor, tensordict: TensorDictBase | None) -> None:
         k = self.n_navigators
-        tau = self.tau[rows]
+        tau = self._draw_opponents(rows)
         # State tensors are replaced, never written in place: outputs then share them safely.
         put = self._put_rows
         put("_tau_active", rows, tau)
@@ -296,6 +300,29 @@ class NavigationGame(EnvBase):
             agents, goal_seen = self.dynamics.adversary_view(pose, goal, tau, noise, self._active[rows])
             put("_adv_obs_agents", rows, agents)
             put("_adv_obs_goal", rows, goal_seen)
+
+    def _draw_opponents(self, rows: Tensor) -> Tensor:
+        """Each reset row's tau ``[R]`` (rehearsal: U[0, tau] with probability tau_rehearsal) and its
+        opponent code (0 learned, 1 + index in SCRIPTED_STRATEGIES) and per-row draw U[0, 1]; draws
+        nothing when both fractions are 0 (rollouts as before)."""
+        oc = self.cfg.env.opponents
+        tau = self.tau[rows]
+        if not self.adversarial:
+            return tau
+        kw = {"generator": self.rng, "device": self.device}
+        if oc.tau_rehearsal > 0:
+            u = torch.rand((2, rows.numel()), **kw)
+            tau = torch.where(u[0] < oc.tau_rehearsal, tau * u[1], tau)
+        if oc.scripted_fraction > 0:
+            u = torch.rand((3, rows.numel()), **kw)
+            codes = torch.tensor(
+                [1 + SCRIPTED_STRATEGIES.index(s) for s in oc.strategies], device=self.device
+            )
+            pick = (u[1] * len(codes)).long().clamp_max(len(codes) - 1)
+            code = torch.where(u[0] < oc.scripted_fraction, codes[pick], torch.zeros_like(pick))
+            self._put_rows("_opponent", rows, code)
+            self._put_rows("_opponent_draw", rows, u[2])
+        return tau
 
     def _put_rows(self, name: str, rows: Tensor, values: Tensor) -> None:
         setattr(self, name, getattr(self, name).index_put((rows,), values.to(getattr(self, name).dtype)))
@@ -450,6 +477,8 @@ class NavigationGame(EnvBase):
             "paradigm": self.paradigm[:, None],
             "active": self._active,
             "step_count": self._steps[:, None],
+            "opponent": self._opponent[:, None],
+            "opponent_draw": self._opponent_draw[:, None],
         }
 
     @property

@@ -6,6 +6,9 @@
   against the same adversaries; one table and one figure (navrl/studies/ablation.py).
 - ``best_response``: fresh adversaries trained against each frozen controller
   (navrl/studies/best_response.py).
+- ``robust``: every controller against named adversary sets (co-trained, the authors' test
+  adversaries, scripted strategies, standing crowds) on the same episodes; a success matrix and a
+  robust score per controller (navrl/studies/robust.py).
 
 Each study writes its JSON, CSV/Markdown and figures into the run directory and returns the
 Markdown summary the CLI prints.
@@ -47,4 +50,8 @@ def run_study(study: StudyConfig, run_dir: str | Path) -> str:
         from navrl.studies.best_response import run_best_response
 
         return run_best_response(study, run_dir)
+    if study.kind == "robust":
+        from navrl.studies.robust import run_robust
+
+        return run_robust(study, run_dir)
     raise ValueError(f"unknown study kind {study.kind!r}")

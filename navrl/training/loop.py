@@ -17,6 +17,7 @@ from navrl.config.schema import PARADIGMS
 from navrl.config.train_schema import TrainConfig, resolve_device, validate_train
 from navrl.curriculum import Schedule
 from navrl.game import NavigationGame
+from navrl.game.scripted import OpponentMix
 from navrl.models.builders import (
     make_adversary_actor,
     make_adversary_critic,
@@ -96,6 +97,8 @@ class Trainer:
         parts = [self.tau, self.navigator]
         if self.adversarial:
             parts.append(self.modules["adversary_actor"])
+            if game.env.opponents.scripted_fraction > 0:
+                parts.append(OpponentMix(game.env, probe.n_navigators))
         self.policy = TensorDictSequential(*parts)
         paradigms = tuple(PARADIGMS.index(p) for p in cfg.scenario.paradigms)
         self.learner = PPOLearner(

@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 from tensordict import TensorDictBase
 
-from navrl.config.schema import PARADIGMS
+from navrl.config.schema import PARADIGMS, SCRIPTED_STRATEGIES
 
 
 def batch_metrics(data: TensorDictBase) -> dict[str, float]:
@@ -45,6 +45,13 @@ def batch_metrics(data: TensorDictBase) -> dict[str, float]:
             m = float(sel.sum())
             if m:
                 out[f"{name}/success_rate"] = float((success & sel).sum()) / m
+    opponent = nxt.get(("state", "opponent"), None)
+    if paradigm is not None and opponent is not None:
+        for code, name in enumerate(("learned", *SCRIPTED_STRATEGIES)):
+            sel = ended & (opponent.squeeze(-1) == code)
+            m = float(sel.sum())
+            if m:
+                out[f"opponent_{name}/success_rate"] = float((success & sel).sum()) / m
     if n and "adversary" in nxt.keys():
         out["adversary/crashes_per_episode"] = float(nxt.get(("adversary", "info", "crashed")).sum()) / n
     out["tau"] = float(nxt.get(("state", "tau")).mean())

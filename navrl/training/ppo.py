@@ -132,11 +132,17 @@ class PPOLearner:
     @staticmethod
     def mark_valid(data: TensorDictBase, group: str) -> None:
         """Writes ``(group, "valid")`` ``[rows, time, A, 1]`` (the agent acted: it was active before
-        the step) and ends each agent's trajectory for GAE at the step it became inactive."""
+        the step, and for adversaries the row's were learned, not scripted) and ends each agent's
+        trajectory for GAE at the step it became inactive."""
         n_group = data.get((group, "action")).shape[-2]
         agents = slice(0, n_group) if group == "navigator" else slice(-n_group, None)
         valid = data.get(("state", "active"))[..., agents].unsqueeze(-1)
         left = valid & ~data.get(("next", "state", "active"))[..., agents].unsqueeze(-1)
+        opponent = data.get(("state", "opponent"), None)
+        if group == "adversary" and opponent is not None:
+            # Rows played by scripted adversaries (env.opponents) teach the learned ones nothing:
+            # their actions were not sampled from the learned actor.
+            valid = valid & (opponent == 0)[..., None, :]
         data.set((group, "valid"), valid)
         for flag in ("terminated", "done"):
             key = ("next", group, flag)

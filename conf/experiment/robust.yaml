@@ -1,0 +1,20 @@
+# @package _global_
+# The robust recipe (issue 11): the tuned run (tau 0 -> 1 over the first 200 of 300 iterations,
+# 1.23M frames) plus opponent diversity: 40% of the rows are driven by scripted adversaries with
+# exact positions (pursuit, interception, goal-line blockers; speed v_max(tau) x U[0.6, 1]) and 25%
+# of the rows rehearse a weaker tau drawn from U[0, tau]. Reproduce with
+#   navrl-train experiment=robust schedule=sigmoid      (or discrete, linear)
+defaults:
+  - override /algo: ppo_tuned
+
+name: robust
+iterations: 300
+checkpoint_every: 10
+schedule:
+  horizon: 200
+collector:
+  envs_per_worker: 64
+env:
+  opponents:
+    scripted_fraction: 0.4
+    tau_rehearsal: 0.25

@@ -1,0 +1,169 @@
+"""Scripted adversaries: batched, hand-written strategies with the adversary action interface.
+
+Each reads the privileged state (exact positions and velocities, no perception noise) and writes
+``("adversary", "action")`` ``[B, M, 2]`` (v m/s, omega rad/s), like a learned adversary actor, so
+that the same module drives adversaries in evaluation and in training rows (see :class:`OpponentMix`).
+
+Strategies (agents ordered navigators first; the protagonist is agent 0):
+- ``pursuit``: pure pursuit, head for where the protagonist is.
+- ``lead``: interception, head for where the protagonist will be if it keeps its velocity (the
+  earliest point reachable at the adversary's speed, looked ahead at most ``lead_horizon`` s).
+- ``blocker``: a goalkeeper line, each adversary holds a point on the protagonist-goal line
+  ``guard_distance`` from the goal (spread ``guard_spacing`` sideways), and charges the protagonist
+  once it comes within ``charge_radius``.
+
+Every strategy drives at ``v_max(tau)`` of the row (the env clips to it anyway); training rows
+scale that by ``speed_scale`` drawn per row (``("state", "opponent_draw")``).
+"""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torch import Tensor
+
+from navrl.config.schema import SCRIPTED_STRATEGIES, EnvConfig, OpponentConfig
+from navrl.game.aggressiveness import aggressiveness
+from navrl.sim.geometry import wrap_angle
+
+ADV = "adversary"
+STATE_KEYS = [
+    ("state", "pose"),
+    ("state", "velocity"),
+    ("state", "goal"),
+    ("state", "tau"),
+    ("state", "opponent"),
+    ("state", "opponent_draw"),
+]
+
+
+def steer_towards(pose: Tensor, target: Tensor, speed: Tensor, omega_max: float, gain: float = 2.0) -> Tensor:
+    """Unicycle command ``[*B, M, 2]`` that turns ``pose [*B, M, 3]`` towards ``target [*B, M, 2]``
+    (m) with a proportional heading gain and drives at ``speed [*B, M]`` (m/s) scaled by cos^2 of
+    the heading error (0 when facing away: it turns in place first)."""
+    delta = target - pose[..., :2]
+    error = wrap_angle(torch.atan2(delta[..., 1], delta[..., 0]) - pose[..., 2])
+    omega = (gain * error).clamp(-omega_max, omega_max)
+    v = speed * torch.cos(error).clamp_min(0.0) ** 2
+    return torch.stack((v, omega), dim=-1)
+
+
+def intercept_point(
+    chaser: Tensor, target: Tensor, target_velocity: Tensor, speed: Tensor, horizon: float
+) -> Tensor:
+    """Where a chaser at ``chaser [*B, M, 2]`` moving at ``speed [*B, M]`` m/s meets a target at
+    ``target [*B, M, 2]`` moving with ``target_velocity [*B, M, 2]`` m/s: the earliest t in
+    [0, horizon] s with |target + v t - chaser| = speed t (horizon when it cannot catch up)."""
+    d = target - chaser
+    a = (target_velocity * target_velocity).sum(-1) - speed**2
+    b = 2 * (d * target_velocity).sum(-1)
+    c = (d * d).sum(-1)
+    disc = (b * b - 4 * a * c).clamp_min(0.0)
+    root = disc.sqrt()
+    # a < 0 (chaser faster): the positive root is (-b - root) / (2a); a ~ 0: the linear case.
+    safe_a = torch.where(a.abs() < 1e-6, torch.full_like(a, -1e-6), a)
+    t_quad = (-b - root) / (2 * safe_a)
+    t_quad = torch.where((a > 0) & (t_quad < 0), (-b + root) / (2 * safe_a), t_quad)
+    t_lin = torch.where(b < 0, -c / b.clamp(max=-1e-9), torch.full_like(b, horizon))
+    t = torch.where(a.abs() < 1e-6, t_lin, t_quad)
+    t = torch.where(torch.isfinite(t) & (t >= 0), t, torch.full_like(t, horizon)).clamp(0.0, horizon)
+    return target + target_velocity * t[..., None]
+
+
+class ScriptedAdversary(TensorDictModuleBase):
+    """Every adversary of every row plays one scripted strategy (or, with ``strategy=None``, the
+    strategy coded in ``("state", "opponent")``: 1 + its index in SCRIPTED_STRATEGIES; 0 rows get
+    pursuit). ``speed_from_draw``: scale each row's v_max(tau) by ``opponent.speed_scale`` at the
+    row's draw (training), else drive at v_max(tau) (evaluation)."""
+
+    def __init__(
+        self,
+        env: EnvConfig,
+        n_navigators: int = 1,
+        strategy: str | None = None,
+        speed_from_draw: bool = False,
+    ) -> None:
+        super().__init__()
+        if strategy is not None and strategy not in SCRIPTED_STRATEGIES:
+            raise ValueError(f"unknown scripted strategy {strategy!r}; allowed {list(SCRIPTED_STRATEGIES)}")
+        self.env, self.k, self.strategy, self.speed_from_draw = env, n_navigators, strategy, speed_from_draw
+        self.in_keys = list(STATE_KEYS)
+        self.out_keys = [(ADV, "action")]
+
+    @property
+    def opponents(self) -> OpponentConfig:
+        """The strategies' constants."""
+        return self.env.opponents
+
+    def commands(self, state: TensorDictBase) -> Tensor:
+        """Commands ``[B, M, len(SCRIPTED_STRATEGIES), 2]`` of every strategy for every adversary."""
+        oc, k = self.opponents, self.k
+        pose, velocity, goal = state["pose"], state["velocity"], state["goal"][..., 0, :]
+        tau, draw = state["tau"].squeeze(-1), state["opponent_draw"].squeeze(-1)
+        adv = pose[..., k:, :]
+        m = adv.shape[-2]
+        speed = aggressiveness(tau, self.env.aggressiveness, check=False).max_speed
+        if self.speed_from_draw:
+            low, high = oc.speed_scale
+            speed = speed * (low + (high - low) * draw)
+        speed = speed[..., None].expand(*speed.shape, m)
+        robot = pose[..., :1, :2].expand_as(adv[..., :2])
+        heading = pose[..., 0, 2]
+        robot_velocity = velocity[..., 0, :1] * torch.stack((heading.cos(), heading.sin()), -1)
+        robot_velocity = robot_velocity[..., None, :].expand_as(robot)
+        omega_max = self.env.limits.adversary_omega_max
+        pursuit = steer_towards(adv, robot, speed, omega_max)
+        lead_target = intercept_point(adv[..., :2], robot, robot_velocity, speed, oc.lead_horizon)
+        lead = steer_towards(adv, lead_target, speed, omega_max)
+        # Goalkeeper line: guard_distance from the goal towards the robot (never past half the way).
+        to_robot = pose[..., 0, :2] - goal
+        gap = torch.linalg.vector_norm(to_robot, dim=-1, keepdim=True).clamp_min(1e-6)
+        along = to_robot / gap
+        side = torch.stack((-along[..., 1], along[..., 0]), -1)
+        g_low, g_high = oc.guard_distance
+        guard = (g_low + (g_high - g_low) * draw)[..., None].minimum(0.5 * gap)
+        offsets = (torch.arange(m, device=pose.device, dtype=pose.dtype) - (m - 1) / 2) * oc.guard_spacing
+        post = (goal + along * guard)[..., None, :] + offsets[:, None] * side[..., None, :]
+        near = torch.linalg.vector_norm(adv[..., :2] - robot, dim=-1) < oc.charge_radius
+        block_target = torch.where(near[..., None], robot, post)
+        # Hold the post: slow down on arrival instead of circling it.
+        to_post = torch.linalg.vector_norm(block_target - adv[..., :2], dim=-1)
+        block_speed = torch.where(near, speed, speed.minimum(oc.arrive_gain * to_post))
+        # On its post it faces the protagonist rather than spinning about the post.
+        at_post = (to_post < oc.post_tolerance)[..., None]
+        block = steer_towards(adv, torch.where(at_post, robot, block_target), block_speed, omega_max)
+        by_name = {"pursuit": pursuit, "lead": lead, "blocker": block}
+        return torch.stack([by_name[s] for s in SCRIPTED_STRATEGIES], dim=-2)
+
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        """td -> td with ``("adversary", "action")`` ``[B, M, 2]``."""
+        every = self.commands(td["state"])
+        if self.strategy is not None:
+            action = every[..., SCRIPTED_STRATEGIES.index(self.strategy), :]
+        else:
+            code = (td["state", "opponent"].squeeze(-1) - 1).clamp_min(0)  # [B]
+            pick = code[..., None, None, None].expand(*every.shape[:-2], 1, 2)
+            action = every.gather(-2, pick).squeeze(-2)
+        td.set((ADV, "action"), action.to(every.dtype))
+        return td
+
+
+class OpponentMix(TensorDictModuleBase):
+    """Runs after the learned adversary actor: rows whose ``("state", "opponent")`` is > 0 get the
+    scripted strategy's actions instead (the learned actor's log-probs stay, but those rows are
+    left out of the adversary loss: see PPOLearner.mark_valid)."""
+
+    def __init__(self, env: EnvConfig, n_navigators: int = 1) -> None:
+        super().__init__()
+        self.scripted = ScriptedAdversary(env, n_navigators, None, speed_from_draw=True)
+        self.in_keys = [*STATE_KEYS, (ADV, "action")]
+        self.out_keys = [(ADV, "action")]
+
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        """td with learned ``("adversary", "action")`` -> td with scripted rows replaced."""
+        learned = td.get((ADV, "action"))
+        scripted = self.scripted(td.select(*STATE_KEYS).clone(False)).get((ADV, "action"))
+        use = (td["state", "opponent"] > 0)[..., None]  # [B, 1, 1]
+        td.set((ADV, "action"), torch.where(use, scripted.to(learned.dtype), learned))
+        return td

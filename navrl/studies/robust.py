@@ -1,0 +1,280 @@
+"""The robustness suite: every controller against named adversary sets on the same seeded episodes.
+
+Each set (``suite.sets``, conf/study.yaml) fixes who drives the adversaries and how capable they
+are at tau = 1: a shipped policy's co-trained adversaries, the authors' test adversaries (1 m/s,
+noisy perception), scripted strategies with exact positions (navrl/game/scripted.py) or a standing
+crowd. For each (set, scenario, controller) cell ``episodes`` seeded episodes run in one batched
+env (the same layouts for every controller and set). Scores per controller and paradigm: the mean
+success over the sets (95% normal interval from the cells' binomial variances; sets are fixed, not
+sampled) and the worst set (its Wilson interval).
+
+Writes into the run directory: ``robust.json`` (cells and scores), ``robust.csv`` (cells),
+``robust.md`` (the matrix and the scores) and ``figures/robust.png`` (a heat map per paradigm).
+Cells are cached as JSON (``suite.cache_dir``), keyed by everything that changes their result.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import json
+import math
+from pathlib import Path
+from statistics import NormalDist
+from typing import Any
+
+from tqdm import tqdm
+
+from navrl.config.study_schema import AdversarySet, StudyConfig
+from navrl.evaluation.metrics import wilson_interval
+from navrl.evaluation.report import evaluated_record, json_safe, label
+from navrl.evaluation.runner import run_cell
+from navrl.evaluation.scenarios import load_scenario
+from navrl.evaluation.suite import preflight
+
+JSON_NAME, CSV_NAME, MD_NAME, FIGURE = "robust.json", "robust.csv", "robust.md", "robust.png"
+CELL_KEYS = ("success_rate", "collision_rate", "timeout_rate", "extra_time", "average_speed")
+
+
+def set_config(study: StudyConfig, adversaries: AdversarySet, scenario: str) -> StudyConfig:
+    """The evaluation config of one (set, scenario): tau = 1, the set's driver, speed, size,
+    perception and crowd size; everything else (episodes, seed, time limit) from ``study``."""
+    agg = study.env.aggressiveness
+    changes: dict[str, Any] = {}
+    if adversaries.max_speed is not None:
+        changes["max_speed"] = [agg.max_speed[0], float(adversaries.max_speed)]
+    if adversaries.side is not None:
+        changes["side"] = [agg.side[0], float(adversaries.side)]
+    rho2 = adversaries.rho2.get(scenario, adversaries.rho2.get("*"))
+    if rho2 is not None:
+        changes["rho2"] = [agg.rho2[0], float(rho2)]
+    env = dataclasses.replace(study.env, aggressiveness=dataclasses.replace(agg, **changes))
+    n_adv = adversaries.n_adversaries if adversaries.n_adversaries is not None else study.n_adversaries
+    return dataclasses.replace(
+        study, env=env, adversary_policy=adversaries.adversary_policy, tau=1.0, n_adversaries=n_adv
+    )
+
+
+def _fingerprint(name: str) -> str:
+    """A controller or adversary name, with the size and content hash of a policy file."""
+    path = Path(name)
+    if name.endswith(".pt") and path.is_file():
+        return f"{path.resolve()}:{hashlib.sha256(path.read_bytes()).hexdigest()[:16]}"
+    from navrl.training.pretrained import available
+
+    shipped = Path(__file__).resolve().parents[1] / "pretrained" / f"{name}.pt"
+    if name in available() and shipped.is_file():
+        return f"{name}:{hashlib.sha256(shipped.read_bytes()).hexdigest()[:16]}"
+    return name
+
+
+def cell_key(cfg: StudyConfig, scenario: str, controller: str) -> str:
+    """A hash of everything a cell's result depends on."""
+    what = {
+        "controller": _fingerprint(controller),
+        "adversaries": _fingerprint(cfg.adversary_policy),
+        "scenario": scenario,
+        "env": dataclasses.asdict(cfg.env),
+        "options": cfg.controller_options.get(controller, {}),
+        **{
+            k: getattr(cfg, k)
+            for k in (
+                "episodes",
+                "seed",
+                "time_limit",
+                "tau",
+                "n_adversaries",
+                "start_jitter",
+                "adversary_deterministic",
+                "navigator_deterministic",
+                "v_ref",
+                "ci_level",
+                "bootstrap_samples",
+            )
+        },
+    }
+    return hashlib.sha256(json.dumps(what, sort_keys=True, default=str).encode()).hexdigest()[:24]
+
+
+def run_cells(study: StudyConfig, cache_dir: Path, progress: bool = True) -> list[dict[str, Any]]:
+    """Every (set, scenario, controller) cell's record, from the cache where it holds one."""
+    cache_dir.mkdir(parents=True, exist_ok=True)
+    plan = []
+    for adversaries in study.suite.selected:
+        for scenario in study.scenarios:
+            cfg = set_config(study, adversaries, scenario)
+            for controller in study.controllers:
+                plan.append((adversaries, scenario, controller, cfg))
+    for adversaries in study.suite.selected:  # every input checked before the first episode
+        preflight(dataclasses.replace(set_config(study, adversaries, study.scenarios[0]), figures=False))
+    records = []
+    bar = tqdm(plan, desc="suite cells", unit="cell", disable=not progress)
+    for adversaries, scenario, controller, cfg in bar:
+        bar.set_postfix_str(f"{adversaries.name} x {scenario} x {controller}")
+        path = cache_dir / f"{cell_key(cfg, scenario, controller)}.json"
+        if path.is_file():
+            record = json.loads(path.read_text())
+        else:
+            result = run_cell(load_scenario(scenario), controller, cfg)
+            record = json_safe(evaluated_record(result, cfg))
+            path.write_text(json.dumps(record, indent=2))
+        records.append(
+            record | {"set": adversaries.name, "set_kind": adversaries.kind, "controller": label(controller)}
+        )
+    return records
+
+
+def successes(record: dict[str, Any]) -> tuple[int, int]:
+    """(successful robot-episodes, scored robot-episodes) of a cell record."""
+    n = int(record["robot_episodes"]) if "robot_episodes" in record else int(record["episodes"])
+    return round(record["success_rate"] * n), n
+
+
+def scores(records: list[dict[str, Any]], level: float = 0.95) -> list[dict[str, Any]]:
+    """Per controller and scenario (and ``all``): mean success over the sets with its interval,
+    and the worst set with its Wilson interval."""
+    z = NormalDist().inv_cdf(0.5 + level / 2)
+    out = []
+    controllers = list(dict.fromkeys(r["controller"] for r in records))
+    scenarios = list(dict.fromkeys(r["scenario"] for r in records))
+    for controller in controllers:
+        for scenario in [*scenarios, "all"]:
+            cells = [
+                r for r in records if r["controller"] == controller and scenario in (r["scenario"], "all")
+            ]
+            rates = [r["success_rate"] for r in cells]
+            var = sum(p * (1 - p) / successes(r)[1] for p, r in zip(rates, cells, strict=True))
+            mean = sum(rates) / len(rates)
+            half = z * math.sqrt(var) / len(rates)
+            worst = min(cells, key=lambda r: r["success_rate"])
+            out.append(
+                {
+                    "controller": controller,
+                    "scenario": scenario,
+                    "cells": len(cells),
+                    "mean_success": mean,
+                    "mean_success_ci": [max(0.0, mean - half), min(1.0, mean + half)],
+                    "worst_success": worst["success_rate"],
+                    "worst_success_ci": list(wilson_interval(*successes(worst), level)),
+                    "worst_set": f"{worst['set']}" + ("" if scenario != "all" else f" ({worst['scenario']})"),
+                }
+            )
+    return out
+
+
+def _pct(value: float) -> str:
+    return "-" if value is None or not math.isfinite(value) else f"{100 * value:.0f}%"
+
+
+def markdown(records: list[dict[str, Any]], score_rows: list[dict[str, Any]]) -> str:
+    """The success matrix per scenario (controllers x sets) and the robust scores."""
+    sets = list(dict.fromkeys(r["set"] for r in records))
+    controllers = list(dict.fromkeys(r["controller"] for r in records))
+    scenarios = list(dict.fromkeys(r["scenario"] for r in records))
+    cell = {(r["controller"], r["scenario"], r["set"]): r for r in records}
+    score = {(s["controller"], s["scenario"]): s for s in score_rows}
+    parts = []
+    for scenario in scenarios:
+        head = ["controller", *sets, "mean [95% CI]", "worst"]
+        lines = [f"### {scenario}", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for c in controllers:
+            row = [
+                _pct(cell[c, scenario, s]["success_rate"]) if (c, scenario, s) in cell else "" for s in sets
+            ]
+            sc = score[c, scenario]
+            lo, hi = sc["mean_success_ci"]
+            row += [f"{_pct(sc['mean_success'])} [{_pct(lo)}, {_pct(hi)}]", f"{_pct(sc['worst_success'])}"]
+            lines.append(f"| {c} | " + " | ".join(row) + " |")
+        parts.append("\n".join(lines))
+    head = ["controller", *[f"{s} mean / worst" for s in [*scenarios, "all"]]]
+    lines = ["### robust score (mean over sets [95% CI] / worst set)", "", "| " + " | ".join(head) + " |"]
+    lines.append("|" + "---|" * len(head))
+    for c in controllers:
+        row = []
+        for s in [*scenarios, "all"]:
+            sc = score[c, s]
+            lo, hi = sc["mean_success_ci"]
+            row.append(f"{_pct(sc['mean_success'])} [{_pct(lo)}, {_pct(hi)}] / {_pct(sc['worst_success'])}")
+        lines.append(f"| {c} | " + " | ".join(row) + " |")
+    parts.append("\n".join(lines))
+    return "\n\n".join(parts)
+
+
+def plot_matrix(records: list[dict[str, Any]], path: str | Path, title: str = "") -> Path:
+    """A heat map of success per scenario: controllers (rows) x adversary sets (columns)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    sets = list(dict.fromkeys(r["set"] for r in records))
+    controllers = list(dict.fromkeys(r["controller"] for r in records))
+    scenarios = list(dict.fromkeys(r["scenario"] for r in records))
+    cell = {(r["controller"], r["scenario"], r["set"]): r["success_rate"] for r in records}
+    fig, axes = plt.subplots(
+        1,
+        len(scenarios),
+        figsize=(0.55 * len(sets) * len(scenarios) + 3, 0.45 * len(controllers) + 2.2),
+        squeeze=False,
+    )
+    for ax, scenario in zip(axes[0], scenarios, strict=True):
+        grid = np.array([[cell.get((c, scenario, s), np.nan) for s in sets] for c in controllers])
+        image = ax.imshow(grid, vmin=0, vmax=1, cmap="viridis", aspect="auto")
+        for (i, j), v in np.ndenumerate(grid):
+            if np.isfinite(v):
+                ax.text(
+                    j,
+                    i,
+                    f"{100 * v:.0f}",
+                    ha="center",
+                    va="center",
+                    fontsize=7,
+                    color="white" if v < 0.6 else "black",
+                )
+        ax.set_xticks(range(len(sets)), sets, rotation=60, ha="right", fontsize=7)
+        ax.set_yticks(range(len(controllers)), controllers, fontsize=8)
+        ax.set_title(scenario)
+    fig.colorbar(image, ax=axes[0].tolist(), shrink=0.8, label="success")
+    if title:
+        fig.suptitle(title)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def write_csv(records: list[dict[str, Any]], path: Path) -> Path:
+    """One row per cell: set, scenario, controller, counts and the main metrics with CIs."""
+    fields = ["set", "set_kind", "scenario", "controller", "controller_source", "episodes"]
+    for key in CELL_KEYS:
+        fields += [key, f"{key}_low", f"{key}_high"]
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+        writer.writeheader()
+        for r in records:
+            row = dict(r)
+            for key in CELL_KEYS:
+                row[f"{key}_low"], row[f"{key}_high"] = (r.get(f"{key}_ci") or [None, None])[:2]
+            writer.writerow(row)
+    return path
+
+
+def run_robust(study: StudyConfig, run_dir: str | Path, progress: bool = True) -> str:
+    """Runs the suite; writes robust.json/.csv/.md and the figure; returns the Markdown."""
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    cache = Path(study.suite.cache_dir) if study.suite.cache_dir else run_dir / "cells"
+    records = run_cells(study, cache, progress)
+    score_rows = scores(records, study.ci_level)
+    (run_dir / JSON_NAME).write_text(
+        json.dumps(json_safe({"cells": records, "scores": score_rows}), indent=2)
+    )
+    write_csv(records, run_dir / CSV_NAME)
+    text = markdown(records, score_rows)
+    (run_dir / MD_NAME).write_text(text + "\n")
+    if study.figures:
+        plot_matrix(records, run_dir / "figures" / FIGURE, "success against each adversary set (tau = 1)")
+    return text

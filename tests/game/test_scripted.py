@@ -1,0 +1,189 @@
+"""Scripted adversaries (navrl/game/scripted.py) and the per-row opponent draws of the env."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+import torch
+from tensordict import TensorDict
+
+from navrl.config.schema import SCRIPTED_STRATEGIES, ConfigError, EnvConfig, GameConfig, OpponentConfig
+from navrl.game import NavigationGame
+from navrl.game.scripted import OpponentMix, ScriptedAdversary, intercept_point, steer_towards
+
+ADV = "adversary"
+
+
+def _state(pose, velocity, goal, tau=1.0, opponent=0, draw=0.5):
+    """A batch-1 tensordict holding the privileged state the scripted drivers read."""
+    pose = torch.tensor([pose], dtype=torch.float32)
+    b = pose.shape[0]
+    state = {
+        "pose": pose,
+        "velocity": torch.tensor([velocity], dtype=torch.float32),
+        "goal": torch.tensor([goal], dtype=torch.float32),
+        "tau": torch.full((b, 1), tau),
+        "opponent": torch.full((b, 1), opponent, dtype=torch.int64),
+        "opponent_draw": torch.full((b, 1), draw),
+    }
+    return TensorDict({"state": TensorDict(state, [b])}, [b])
+
+
+def test_intercept_point_hand_computed():
+    # Target at (5, 0) moving +y at 1 m/s, chaser at the origin at 2 m/s: 25 + t^2 = 4 t^2.
+    t = 5 / math.sqrt(3)
+    p = intercept_point(
+        torch.zeros(1, 2), torch.tensor([[5.0, 0.0]]), torch.tensor([[0.0, 1.0]]), torch.tensor([2.0]), 10.0
+    )
+    assert torch.allclose(p, torch.tensor([[5.0, t]]), atol=1e-5)
+    # Equal speeds, target fleeing straight away: never caught, look ahead the whole horizon.
+    p = intercept_point(
+        torch.zeros(1, 2), torch.tensor([[1.0, 0.0]]), torch.tensor([[1.0, 0.0]]), torch.tensor([1.0]), 3.0
+    )
+    assert torch.allclose(p, torch.tensor([[4.0, 0.0]]))
+    # Equal speeds, target coming head-on at 1 m/s from 4 m: they meet halfway after 2 s.
+    p = intercept_point(
+        torch.zeros(1, 2), torch.tensor([[4.0, 0.0]]), torch.tensor([[-1.0, 0.0]]), torch.tensor([1.0]), 3.0
+    )
+    assert torch.allclose(p, torch.tensor([[2.0, 0.0]]), atol=1e-5)
+
+
+def test_steer_towards_turns_then_drives():
+    pose = torch.tensor([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    target = torch.tensor([[2.0, 0.0], [0.0, 2.0], [-2.0, 0.0]])
+    cmd = steer_towards(pose, target, torch.ones(3), omega_max=1.0)
+    assert torch.allclose(cmd[0], torch.tensor([1.0, 0.0]))  # straight ahead: full speed
+    assert cmd[1, 0].abs() < 1e-6 and cmd[1, 1] == 1.0  # 90 deg left: turn in place, left
+    assert cmd[2, 0].abs() < 1e-6 and cmd[2, 1].abs() == 1.0  # behind: turn in place
+
+
+def test_strategies_drive_as_specified():
+    env = EnvConfig()
+    # Robot at the origin heading +x at 1 m/s, goal at (6, 0); one adversary at (3, 3) facing -y.
+    td = _state([[0, 0, 0], [3, 3, -math.pi / 2]], [[1, 0], [0, 0]], [[[6, 0]]][0])
+    every = ScriptedAdversary(env).commands(td["state"])[0, 0]  # [strategies, 2]
+    pursuit, lead, block = (every[SCRIPTED_STRATEGIES.index(s)] for s in ("pursuit", "lead", "blocker"))
+    # Pursuit aims at the robot (down-left: turn right, omega < 0); interception aims ahead of it
+    # (straight down, almost no turn); the blocker aims at its post near the goal (down-right: left).
+    assert pursuit[1] < -0.5
+    assert abs(lead[1]) < abs(pursuit[1]) and lead[0] > pursuit[0]
+    assert block[1] > 0.5
+    # Speed: v_max(tau=1) = 1.5 m/s in the default aggressiveness, never more.
+    assert every[:, 0].max() <= 1.5 + 1e-6
+
+
+def test_blocker_holds_its_post_and_charges_when_close():
+    env = EnvConfig()
+    oc = env.opponents
+    guard = oc.guard_distance[0] + 0.5 * (oc.guard_distance[1] - oc.guard_distance[0])
+    # A single blocker standing on its post, facing the robot: it stays (v ~ 0).
+    post = [6.0 - guard, 0.0, math.pi]
+    td = _state([[0, 0, 0], post], [[0, 0], [0, 0]], [[6, 0]])
+    cmd = ScriptedAdversary(env, strategy="blocker")(td)[ADV, "action"][0, 0]
+    assert cmd.abs().max() < 1e-4
+    # The robot now within charge_radius straight ahead of it: full speed at the robot.
+    td = _state([[post[0] - 0.8, 0, 0], post], [[0, 0], [0, 0]], [[6, 0]])
+    cmd = ScriptedAdversary(env, strategy="blocker")(td)[ADV, "action"][0, 0]
+    assert torch.allclose(cmd, torch.tensor([1.5, 0.0]), atol=1e-4)
+
+
+def test_opponent_mix_replaces_only_scripted_rows():
+    env = EnvConfig()
+    rows = [_state([[0, 0, 0], [3, 3, 0]], [[1, 0], [0, 0]], [[6, 0]], opponent=o) for o in (0, 1, 3)]
+    td = torch.cat(rows)
+    learned = torch.full((3, 1, 2), 7.0)
+    td.set((ADV, "action"), learned.clone())
+    out = OpponentMix(env)(td)[ADV, "action"]
+    assert torch.equal(out[0], learned[0])
+    scripted = ScriptedAdversary(env, speed_from_draw=True).commands(td["state"])
+    assert torch.allclose(out[1], scripted[1, :, 0])  # code 1: pursuit
+    assert torch.allclose(out[2], scripted[2, :, 2])  # code 3: blocker
+    # Speed of training rows: v_max(tau) scaled by speed_scale at the row's draw (0.5).
+    low, high = env.opponents.speed_scale
+    assert out[1, 0, 0] <= 1.5 * (low + 0.5 * (high - low)) + 1e-6
+
+
+def _game(**opponents) -> GameConfig:
+    env = dataclasses.replace(EnvConfig(compile=False), opponents=OpponentConfig(**opponents))
+    game = GameConfig(env=env, num_envs=256, seed=3)
+    game.scenario.tau = 0.8
+    return game
+
+
+def test_env_draws_opponents_and_rehearsal_per_row():
+    env = NavigationGame(_game(scripted_fraction=0.5, strategies=["lead", "blocker"], tau_rehearsal=0.5))
+    state = env.reset()["state"]
+    code = state["opponent"].squeeze(-1)
+    assert set(code.unique().tolist()) == {0, 2, 3}  # learned, lead, blocker; never pursuit
+    assert 0.35 < float((code > 0).float().mean()) < 0.65
+    tau = state["tau"].squeeze(-1)
+    assert torch.all(tau <= 0.8 + 1e-6) and 0.35 < float((tau < 0.8 - 1e-6).float().mean()) < 0.65
+    # A rehearsed row's adversaries take that row's tau: smaller squares.
+    half = state["half_size"][:, 1]
+    assert torch.allclose(half, (0.1 + 0.3 * tau) / 2)
+
+
+def test_no_fractions_no_draws_rollouts_unchanged():
+    a = NavigationGame(_game())
+    b = NavigationGame(_game(speed_scale=[0.2, 0.3]))  # constants only: still no draws
+    torch.manual_seed(0)  # the random actions of rollout() come from torch's RNG
+    ra = a.rollout(5, break_when_any_done=False)
+    torch.manual_seed(0)
+    rb = b.rollout(5, break_when_any_done=False)
+    assert torch.equal(ra["next", "state", "pose"], rb["next", "state", "pose"])
+    assert torch.all(ra["state", "opponent"] == 0)
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [
+        ("scripted_fraction", 1.5),
+        ("tau_rehearsal", -0.1),
+        ("strategies", ["dodge"]),
+        ("speed_scale", [0.9, 0.1]),
+    ],
+)
+def test_bad_opponent_config_names_the_key(key, value):
+    from navrl.config.schema import validate_env
+
+    env = dataclasses.replace(EnvConfig(), opponents=OpponentConfig(**{key: value}))
+    with pytest.raises(ConfigError, match=f"env.opponents.{key}"):
+        validate_env(env)
+
+
+def test_scripted_rows_leave_the_adversary_loss():
+    from navrl.training.ppo import PPOLearner
+
+    rows, time, m = 4, 3, 3
+    state = TensorDict(
+        {
+            "active": torch.ones(rows, time, 1 + m, dtype=torch.bool),
+            "opponent": torch.tensor([0, 1, 0, 3])[:, None, None].expand(rows, time, 1).clone(),
+        },
+        [rows, time],
+    )
+    data = TensorDict(
+        {
+            "state": state,
+            ADV: TensorDict({"action": torch.zeros(rows, time, m, 2)}, [rows, time]),
+            "next": TensorDict(
+                {
+                    "state": state.clone(),
+                    ADV: TensorDict(
+                        {
+                            "terminated": torch.zeros(rows, time, m, 1, dtype=torch.bool),
+                            "done": torch.zeros(rows, time, m, 1, dtype=torch.bool),
+                        },
+                        [rows, time],
+                    ),
+                },
+                [rows, time],
+            ),
+        },
+        [rows, time],
+    )
+    PPOLearner.mark_valid(data, ADV)
+    valid = data[ADV, "valid"].squeeze(-1)  # [rows, time, M]
+    assert valid[[0, 2]].all() and not valid[[1, 3]].any()
