@@ -17,10 +17,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from navrl.evaluation.outcomes import ABORTED, COLLISION, SUCCESS, TIMEOUT
+from navrl.game.outcomes import ABORTED, COLLISION, SUCCESS, TIMEOUT
 
 if TYPE_CHECKING:
-    from navrl.evaluation.records import EpisodeRecords
+    from navrl.game.outcomes import EpisodeRecords
 
 RATES = ("success_rate", "collision_rate", "timeout_rate", "aborted_rate")
 MEANS = ("extra_time", "extra_distance", "average_speed", "min_separation")

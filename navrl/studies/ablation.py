@@ -24,7 +24,7 @@ from tqdm import tqdm
 
 from navrl.config.schema import ConfigError
 from navrl.config.study_schema import StudyConfig
-from navrl.evaluation.records import SUCCESS
+from navrl.game.outcomes import SUCCESS
 from navrl.evaluation.report import json_safe
 from navrl.evaluation.runner import run_cell
 from navrl.evaluation.suite import preflight

@@ -30,8 +30,8 @@ from navrl.baselines import available_controllers
 from navrl.config.schema import ConfigError
 from navrl.config.study_schema import StudyConfig, best_response_train_config
 from navrl.evaluation.controllers import build_controller
-from navrl.evaluation.outcomes import SUCCESS
-from navrl.evaluation.records import EpisodeRecords
+from navrl.game.outcomes import SUCCESS
+from navrl.game.outcomes import EpisodeRecords
 from navrl.evaluation.report import evaluated_record, json_safe, label
 from navrl.evaluation.runner import CellResult, run_cell
 from navrl.evaluation.scenarios import EvalScenario

@@ -10,6 +10,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type, step_mdp
 
 from navrl.config.schema import PARADIGMS, GameConfig
 from navrl.game import NavigationGame
+from navrl.game.outcomes import ABORTED, COLLISION, RUNNING, SUCCESS, TIMEOUT, EpisodeTracker
 
 
 @torch.no_grad()
@@ -30,11 +31,10 @@ def evaluate_policy(
     )
     env = NavigationGame(cfg)
     td = env.reset()
-    b, k = cfg.num_envs, env.n_navigators
-    finished = torch.zeros(b, k, dtype=torch.bool, device=env.device)  # per robot
-    success = torch.zeros_like(finished)
-    collided = torch.zeros_like(finished)
-    timeout = torch.zeros_like(finished)
+    state = td["state"]
+    # The same outcome bookkeeping as navrl-eval (navrl/game/outcomes.py): a robot's outcome is
+    # its first event; a robot still driving when its row ends has timed out or been aborted.
+    tracker = EpisodeTracker(state["pose"], state["goal"], state["half_size"], cfg.env.dt, env.n_navigators)
     for _ in range(cfg.env.max_steps):
         with set_exploration_type(ExplorationType.DETERMINISTIC):
             td = navigator(td)
@@ -43,31 +43,31 @@ def evaluate_policy(
                 td = adversary(td)
         stepped = env.step(td)
         nxt = stepped["next"]
-        # Every robot's own outcome, counted when it first happens (multi-robot rows go on until
-        # every robot is done; a robot still driving when the row ends has timed out or, in
-        # adversarial rows ended by something else, been aborted).
-        going = ~finished
-        arrived = nxt["navigator", "info", "arrived"].squeeze(-1)
-        crash = nxt["navigator", "info", "collided"].squeeze(-1)
-        row_done = nxt["done"].squeeze(-1)[:, None]
-        truncated = nxt["truncated"].squeeze(-1)[:, None]
-        success |= going & arrived & ~crash
-        collided |= going & crash
-        timeout |= going & truncated & ~arrived & ~crash
-        finished |= arrived | crash | row_done
-        if bool(finished.all()):
+        tracker.update(
+            nxt["state", "pose"],
+            nxt["navigator", "info", "arrived"].squeeze(-1),
+            nxt["navigator", "info", "collided"].squeeze(-1),
+            nxt["done"].squeeze(-1),
+            nxt["truncated"].squeeze(-1),
+            nxt["state", "active"],
+            nxt["state", "half_size"],
+        )
+        if bool(tracker.finished.all()):
             break
         td = step_mdp(stepped)
+    # Robots still running when the loop stops (the time limit) count as timeouts, as in navrl-eval.
+    outcome = tracker.outcome.masked_fill(tracker.outcome == RUNNING, TIMEOUT)
+    rate = {code: (outcome == code).float() for code in (SUCCESS, COLLISION, TIMEOUT, ABORTED)}
     out = {
-        "success_rate": float(success.float().mean()),
-        "collision_rate": float(collided.float().mean()),
-        "timeout_rate": float(timeout.float().mean()),
+        "success_rate": float(rate[SUCCESS].mean()),
+        "collision_rate": float(rate[COLLISION].mean()),
+        "timeout_rate": float(rate[TIMEOUT].mean()),
         # Rows ended by something other than the robot's own outcome or the time limit.
-        "aborted_rate": float((finished & ~success & ~collided & ~timeout).float().mean()),
+        "aborted_rate": float(rate[ABORTED].mean()),
     }
     if game.scenario.layout == "adversarial":
         paradigm = env.paradigm
         for name in game.scenario.paradigms:
             sel = paradigm == PARADIGMS.index(name)
-            out[f"{name}/success_rate"] = float(success[sel].float().mean())
+            out[f"{name}/success_rate"] = float(rate[SUCCESS][sel].mean())
     return out

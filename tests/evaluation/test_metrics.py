@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from navrl.evaluation.metrics import bootstrap_mean_interval, summarize, wilson_interval
-from navrl.evaluation.records import ABORTED, COLLISION, SUCCESS, TIMEOUT, EpisodeTracker, separation
+from navrl.game.outcomes import ABORTED, COLLISION, SUCCESS, TIMEOUT, EpisodeTracker, separation
 
 F = torch.float32
 

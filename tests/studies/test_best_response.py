@@ -20,7 +20,7 @@ from navrl.config import load, to_train_config
 from navrl.config.schema import ConfigError
 from navrl.config.study_schema import BestResponseConfig, StudyConfig, validate_study
 from navrl.evaluation.controllers import WithExploration, check_adversary
-from navrl.evaluation.records import EpisodeRecords
+from navrl.game.outcomes import EpisodeRecords
 from navrl.evaluation.runner import CellResult
 from navrl.game import NavigationGame
 from navrl.models.builders import make_navigator_actor

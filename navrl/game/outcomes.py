@@ -1,8 +1,9 @@
-"""Per-robot episode records accumulated step by step over a whole batch (no loop over rows).
+"""Episode outcomes and per-robot records, accumulated step by step over a whole batch.
 
-One record per (row, navigator): outcome, travel time (simulated s), path length (m), the start-goal
-straight distance (m) and the minimum separation to any other agent (m). The runner feeds the env's
-state after every step; tests feed hand-built trajectories.
+The one place that decides how a robot-episode ended (success, collision, timeout, aborted): the
+evaluation runner, the in-training evaluation and the studies all count through
+:class:`EpisodeTracker`. One record per (row, navigator): outcome, travel time (simulated s), path
+length (m), the start-goal straight distance (m) and the minimum separation to any other agent (m).
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from navrl.evaluation.outcomes import ABORTED, COLLISION, OUTCOMES, RUNNING, SUCCESS, TIMEOUT
+RUNNING, SUCCESS, COLLISION, TIMEOUT, ABORTED = 0, 1, 2, 3, 4
+OUTCOMES = ("running", "success", "collision", "timeout", "aborted")
 
 __all__ = [
     "ABORTED",
@@ -24,6 +26,7 @@ __all__ = [
     "TIMEOUT",
     "EpisodeRecords",
     "EpisodeTracker",
+    "separation",
 ]
 
 
