@@ -17,8 +17,8 @@ import numpy as np
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.patches import Polygon
 
-from navrl.game.outcomes import OUTCOMES
 from navrl.evaluation.report import RESULTS_JSON, load_trajectories, read_results
+from navrl.game.outcomes import OUTCOMES
 
 META = "eval_meta.json"  # written by navrl-eval: which scenarios are adversarial, plot settings
 

@@ -15,9 +15,9 @@ from tensordict.nn import TensorDictModuleBase
 from navrl.config.eval_schema import EvalConfig
 from navrl.config.schema import GameConfig
 from navrl.evaluation.controllers import PerAgent, adversary_neighbors, build_adversary, build_controller
-from navrl.game.outcomes import EpisodeRecords, EpisodeTracker
 from navrl.evaluation.scenarios import TEST, EvalScenario, check_placement, with_adversaries, with_tau
 from navrl.game import NavigationGame
+from navrl.game.outcomes import EpisodeRecords, EpisodeTracker
 
 NAV, ADV = "navigator", "adversary"
 

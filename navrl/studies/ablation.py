@@ -24,10 +24,10 @@ from tqdm import tqdm
 
 from navrl.config.schema import ConfigError
 from navrl.config.study_schema import StudyConfig
-from navrl.game.outcomes import SUCCESS
 from navrl.evaluation.report import json_safe
 from navrl.evaluation.runner import run_cell
 from navrl.evaluation.suite import preflight
+from navrl.game.outcomes import SUCCESS
 
 ALL = "all"  # the pooled column: every scenario of the study
 # Config keys that differ between runs of one row or say nothing about the training choice.

@@ -30,12 +30,11 @@ from navrl.baselines import available_controllers
 from navrl.config.schema import ConfigError
 from navrl.config.study_schema import StudyConfig, best_response_train_config
 from navrl.evaluation.controllers import build_controller
-from navrl.game.outcomes import SUCCESS
-from navrl.game.outcomes import EpisodeRecords
 from navrl.evaluation.report import evaluated_record, json_safe, label
 from navrl.evaluation.runner import CellResult, run_cell
 from navrl.evaluation.scenarios import EvalScenario
 from navrl.evaluation.suite import preflight
+from navrl.game.outcomes import SUCCESS, EpisodeRecords
 from navrl.training.loop import Trainer
 
 STANDARD, BEST_RESPONSE = "standard", "best_response"

@@ -11,10 +11,10 @@ import navrl.training.pretrained as pretrained
 from navrl.config import load
 from navrl.config.schema import ConfigError
 from navrl.evaluation import load_scenario, preflight, run_cell, to_eval_config
-from navrl.game.outcomes import COLLISION, SUCCESS
 from navrl.evaluation.runner import cell_game_config
 from navrl.evaluation.scenarios import check_placement
 from navrl.game import NavigationGame
+from navrl.game.outcomes import COLLISION, SUCCESS
 
 EXPLICIT = """
 name: {name}

@@ -20,9 +20,9 @@ from navrl.config import load, to_train_config
 from navrl.config.schema import ConfigError
 from navrl.config.study_schema import BestResponseConfig, StudyConfig, validate_study
 from navrl.evaluation.controllers import WithExploration, check_adversary
-from navrl.game.outcomes import EpisodeRecords
 from navrl.evaluation.runner import CellResult
 from navrl.game import NavigationGame
+from navrl.game.outcomes import EpisodeRecords
 from navrl.models.builders import make_navigator_actor
 from navrl.studies.best_response import pooled
 from navrl.training.frozen import FrozenNavigator
