@@ -16,9 +16,11 @@ from tensordict.nn import TensorDictModuleBase
 
 from navrl.config.controller_schema import (
     CADRLConfig,
+    OracleConfig,
     ORCAConfig,
     StraightConfig,
     validate_cadrl,
+    validate_oracle,
     validate_orca,
     validate_straight,
 )
@@ -38,6 +40,12 @@ def _orca(env: EnvConfig, cfg: ORCAConfig) -> TensorDictModuleBase:
     from navrl.baselines.orca import orca_controller
 
     return orca_controller(env, cfg)
+
+
+def _oracle(env: EnvConfig, cfg: OracleConfig) -> TensorDictModuleBase:
+    from navrl.baselines.oracle import oracle_controller
+
+    return oracle_controller(env, cfg)
 
 
 def _cadrl(env: EnvConfig, cfg: CADRLConfig) -> TensorDictModuleBase:
@@ -63,6 +71,7 @@ CONTROLLERS: dict[str, ControllerSpec] = {
         ORCAConfig, validate_orca, _orca, {"name": "orca_authors", "heading": "direct"}
     ),
     "cadrl": ControllerSpec(CADRLConfig, validate_cadrl, _cadrl),
+    "oracle": ControllerSpec(OracleConfig, validate_oracle, _oracle),
 }
 
 
@@ -97,8 +106,9 @@ def controller_config(name: str, **options: Any) -> Any:
 def make_controller(name: str, game_cfg: GameConfig | EnvConfig, **options: Any) -> TensorDictModuleBase:
     """A TensorDictModule writing ``("navigator", "action")`` ``[*B, K, 2]`` (v m/s, omega rad/s).
 
-    ``name``: straight, orca, orca_authors, cadrl. ``game_cfg``: the env's GameConfig (or its
-    EnvConfig), for dt and command limits. ``options``: that controller's config keys.
+    ``name``: straight, orca, orca_authors, cadrl, oracle (a privileged planner: a ceiling).
+    ``game_cfg``: the env's GameConfig (or its EnvConfig), for dt and command limits.
+    ``options``: that controller's config keys.
     """
     spec = _check_name(name)
     env = game_cfg.env if isinstance(game_cfg, GameConfig) else game_cfg

@@ -7,7 +7,7 @@ Command limits (v_max, omega_max) and dt are not here: the controllers read them
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from navrl.config.schema import fail
@@ -23,6 +23,33 @@ class StraightConfig:
 
     name: str = "straight"
     heading_gain: float = 2.0
+
+
+ORACLE_MODELS = ("pursuit", "lead", "blocker", "constant_velocity")
+
+
+@dataclass
+class OracleConfig:
+    """A predictive-sampling planner with the privileged state: a ceiling, not a deployable robot.
+
+    At every env step it tries a grid of constant commands (``n_speeds`` x
+    ``n_turns`` over the robot's command box) for ``horizon_steps`` prediction steps of
+    ``prediction_dt`` s, predicts the adversaries with each of ``models`` (the scripted strategies
+    at their true v_max, or constant velocity) and keeps the command whose worst model is best:
+    a collision costs ``collision_cost`` (earlier is worse), progress to the goal earns
+    ``progress_weight`` per m, and clearance below ``margin`` m costs ``clearance_weight`` per m.
+    """
+
+    name: str = "oracle"
+    n_speeds: int = 5
+    n_turns: int = 7
+    horizon_steps: int = 8
+    prediction_dt: float = 0.2
+    models: list[str] = field(default_factory=lambda: list(ORACLE_MODELS))
+    collision_cost: float = 100.0
+    progress_weight: float = 1.0
+    margin: float = 0.3
+    clearance_weight: float = 2.0
 
 
 @dataclass
@@ -84,6 +111,20 @@ def _positive(prefix: str, name: str, value: Any, *, allow_inf: bool = False, ze
 def validate_straight(cfg: StraightConfig, prefix: str = "controller") -> StraightConfig:
     """Checks a StraightConfig (raises ConfigError naming the key); returns it."""
     _positive(prefix, "heading_gain", cfg.heading_gain)
+    return cfg
+
+
+def validate_oracle(cfg: OracleConfig, prefix: str = "controller") -> OracleConfig:
+    """Checks an OracleConfig (raises ConfigError naming the key); returns it."""
+    for name in ("n_speeds", "n_turns", "horizon_steps"):
+        if getattr(cfg, name) < 1:
+            fail(f"{prefix}.{name}", getattr(cfg, name), "an integer >= 1")
+    for name in ("prediction_dt", "collision_cost", "progress_weight"):
+        _positive(prefix, name, getattr(cfg, name))
+    for name in ("margin", "clearance_weight"):
+        _positive(prefix, name, getattr(cfg, name), zero=True)
+    if not cfg.models or any(m not in ORACLE_MODELS for m in cfg.models):
+        fail(f"{prefix}.models", cfg.models, f"a non-empty subset of {list(ORACLE_MODELS)}")
     return cfg
 
 

@@ -15,15 +15,17 @@ from navrl.config.schema import GameConfig
 
 
 def test_names():
-    assert available_controllers() == ["cadrl", "orca", "orca_authors", "straight"]
+    assert available_controllers() == ["cadrl", "oracle", "orca", "orca_authors", "straight"]
 
 
 def test_unknown_name_lists_the_available_ones():
-    with pytest.raises(ValueError, match=r"unknown controller 'rvo'.*cadrl, orca, orca_authors, straight"):
+    with pytest.raises(
+        ValueError, match=r"unknown controller 'rvo'.*cadrl, oracle, orca, orca_authors, straight"
+    ):
         make_controller("rvo", GameConfig())
 
 
-@pytest.mark.parametrize("name", ["straight", "orca", "orca_authors", "cadrl"])
+@pytest.mark.parametrize("name", ["straight", "orca", "orca_authors", "cadrl", "oracle"])
 def test_each_name_builds_a_module_writing_the_navigator_action(name):
     ctrl = make_controller(name, GameConfig())
     assert isinstance(ctrl, TensorDictModuleBase)

@@ -1,0 +1,51 @@
+"""The privileged planner (the suite's ceiling row) dodges what a straight-to-goal robot hits."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+
+from navrl.baselines import controller_config, make_controller
+from navrl.config import ConfigError
+from navrl.game.scripted import ScriptedAdversary
+from tests.conftest import make_env, place
+
+
+def _head_on(controller: str, steps: int = 40) -> bool:
+    """True if the robot collides within ``steps`` with one interceptor crossing its path at 1 m/s."""
+    env = make_env("chasing", num_envs=1, **{"scenario.n_adversaries": 1, "scenario.tau": 1.0})
+    env.cfg.env.aggressiveness.max_speed = [0.0, 1.0]
+    td = place(env, [[0.0, 0.0, 0.0], [3.0, 2.0, -math.pi / 2]], [[6.0, 0.0]])
+    navigator = make_controller(controller, env.cfg)
+    adversary = ScriptedAdversary(env.cfg.env, 1, "lead")
+    for _ in range(steps):
+        td = adversary(navigator(td))
+        nxt = env.step(td)["next"]
+        if bool(nxt["navigator", "info", "collided"].any()):
+            return True
+        if bool(nxt["done"].any()):
+            return False
+        td = nxt
+    return False
+
+
+def test_straight_is_hit_and_the_oracle_dodges():
+    assert _head_on("straight")
+    assert not _head_on("oracle")
+
+
+def test_oracle_options_are_validated():
+    assert controller_config("oracle", horizon_steps=4).horizon_steps == 4
+    with pytest.raises(ConfigError, match=r"controller\.models"):
+        controller_config("oracle", models=["telepathy"])
+    with pytest.raises(ConfigError, match=r"controller\.n_speeds"):
+        controller_config("oracle", n_speeds=0)
+
+
+def test_oracle_refuses_rows_without_adversaries():
+    env = make_env("swap6", num_envs=1)
+    with pytest.raises(ValueError, match="adversarial"):
+        make_controller("oracle", env.cfg)(env.reset())
+    assert torch.is_tensor(env.reset()["state", "pose"])
