@@ -18,3 +18,5 @@ adversary_hidden: 128
 adversary_layers: 2
 # "bf16": autocast the LIDAR trunk (2-3x faster on CPUs with AVX512-BF16/AMX; see model_schema.py).
 precision: fp32
+# Asymmetric actor-critic: the navigator critic also reads the privileged state (adversarial games).
+privileged_critic: false

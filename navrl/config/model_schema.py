@@ -42,6 +42,10 @@ class ModelConfig:
     # linears only; heads, log-probs and losses stay fp32). bf16 is 2-3x faster on CPUs with
     # AVX512-BF16/AMX (benchmarks/train_throughput.py); slow where the CPU lacks it.
     precision: str = "fp32"
+    # Asymmetric actor-critic (Pinto et al. 2017): the navigator's critic also reads the privileged
+    # state (each adversary's position and velocity in the protagonist's frame, tau, paradigm and
+    # opponent kind) in adversarial games. The actor, the part that is deployed, is unchanged.
+    privileged_critic: bool = False
 
 
 def _is_int(value: Any) -> bool:

@@ -6,6 +6,7 @@ trailing dims are read). Keys follow the env contract::
     navigator actor   in  ("navigator", "observation", "lidar" | "goal_polar" | "velocity")
                       out ("navigator", "loc" | "scale" | "action" | "action_log_prob")
     navigator critic  out ("navigator", "state_value")                        [*B, K, 1]
+                      (model.privileged_critic, adversarial games: in also PRIVILEGED_KEYS)
     adversary actor   in  ("adversary", "observation", "agents" | "goal" | "velocity"),
                           ("state", "paradigm")                               [*B, 1] int64
                       out ("adversary", "loc" | "scale" | "action" | "action_log_prob")
@@ -32,7 +33,7 @@ from torchrl.modules import ProbabilisticActor, TanhNormal, ValueOperator
 
 from navrl.config.model_schema import ModelConfig, validate_model
 from navrl.models.adversary import AdversaryActorNet, AdversaryCriticNet, PerParadigm, make_adversary_trunk
-from navrl.models.navigator import NavigatorActorNet, NavigatorCriticNet
+from navrl.models.navigator import NavigatorActorNet, NavigatorCriticNet, PrivilegedCriticNet
 
 NAV, ADV = "navigator", "adversary"
 NAVIGATOR_IN_KEYS = [
@@ -46,6 +47,8 @@ ADVERSARY_IN_KEYS = [
     (ADV, "observation", "velocity"),
 ]
 PARADIGM_KEY = ("state", "paradigm")
+# What a privileged navigator critic (model.privileged_critic) reads besides the observation.
+PRIVILEGED_KEYS = [("state", k) for k in ("pose", "velocity", "active", "tau", "paradigm", "opponent")]
 
 
 def _leaf(spec: Composite, key: tuple[str, ...], what: str) -> TensorSpec:
@@ -144,8 +147,18 @@ def make_navigator_critic(observation_spec: Composite, cfg: ModelConfig | None =
     """Navigator value: obs [*B, K, ...] -> ("navigator", "state_value") [*B, K, 1]."""
     cfg = validate_model(cfg if cfg is not None else ModelConfig())
     f, r, max_range, extra = _navigator_dims(observation_spec)
-    net = NavigatorCriticNet(f, r, max_range, extra, cfg)
-    critic = ValueOperator(net, in_keys=NAVIGATOR_IN_KEYS, out_keys=[(NAV, "state_value")])
+    n_adversaries = _leaf(observation_spec, ("state", "pose"), "observation_spec").shape[-2] - 1
+    if cfg.privileged_critic and n_adversaries > 0 and ADV in observation_spec.keys():
+        opponents = _leaf(observation_spec, ("state", "opponent"), "observation_spec").space.n
+        net = PrivilegedCriticNet(
+            f, r, max_range, extra, cfg, n_adversaries, n_paradigms_of(observation_spec), opponents
+        )
+        critic = ValueOperator(
+            net, in_keys=NAVIGATOR_IN_KEYS + PRIVILEGED_KEYS, out_keys=[(NAV, "state_value")]
+        )
+    else:
+        net = NavigatorCriticNet(f, r, max_range, extra, cfg)
+        critic = ValueOperator(net, in_keys=NAVIGATOR_IN_KEYS, out_keys=[(NAV, "state_value")])
     return _on_spec_device(critic, observation_spec)
 
 

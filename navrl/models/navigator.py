@@ -134,3 +134,58 @@ class NavigatorCriticNet(_EncodedHead):
     ) -> None:
         super().__init__(n_frames, n_beams, max_range, extra_dim, cfg)
         self.head = ValueHead(self.cfg.hidden)
+
+
+def privileged_features(pose: Tensor, velocity: Tensor, active: Tensor, tau: Tensor, paradigm: Tensor,
+                        opponent: Tensor, n_paradigms: int, n_opponents: int) -> Tensor:  # fmt: skip
+    """What the protagonist's critic may know and its LIDAR does not: ``[*B, M * 5 + 1 + P + O]``.
+
+    pose ``[*B, N, 3]``, velocity ``[*B, N, 2]`` (v, omega), active ``[*B, N]``, tau / paradigm /
+    opponent ``[*B, 1]``; agent 0 is the protagonist. Per adversary (agent order): position (m)
+    and velocity (m/s) relative to the protagonist in its frame, and 1 if it is in the world (all
+    zeros once removed); then tau and one-hot paradigm and opponent codes.
+    """
+    heading = pose[..., :1, 2]
+    cos, sin = heading.cos(), heading.sin()
+
+    def local(x: Tensor, y: Tensor) -> Tensor:
+        return torch.stack((cos * x + sin * y, -sin * x + cos * y), -1)
+
+    d = pose[..., 1:, :2] - pose[..., :1, :2]
+    speed = velocity[..., 0]
+    vx, vy = speed * pose[..., 2].cos(), speed * pose[..., 2].sin()
+    rel_v = torch.stack((vx[..., 1:] - vx[..., :1], vy[..., 1:] - vy[..., :1]), -1)
+    here = active[..., 1:, None].to(pose.dtype)
+    per_adv = torch.cat((local(d[..., 0], d[..., 1]), local(rel_v[..., 0], rel_v[..., 1]), here), -1) * here
+    one_hot = torch.nn.functional.one_hot
+    return torch.cat(
+        (
+            per_adv.flatten(-2),
+            tau.to(pose.dtype),
+            one_hot(paradigm.squeeze(-1).long(), n_paradigms).to(pose.dtype),
+            one_hot(opponent.squeeze(-1).long(), n_opponents).to(pose.dtype),
+        ),
+        -1,
+    )
+
+
+class PrivilegedCriticNet(NavigatorCriticNet):
+    """The navigator critic with the privileged state: (lidar, goal_polar, velocity) ``[*B, K, ...]``
+    and the ``("state", ...)`` tensors of :func:`privileged_features` -> value ``[*B, K, 1]``."""
+
+    def __init__(self, n_frames: int, n_beams: int, max_range: float, extra_dim: int, cfg: ModelConfig | None,
+                 n_adversaries: int, n_paradigms: int, n_opponents: int) -> None:  # fmt: skip
+        super().__init__(n_frames, n_beams, max_range, extra_dim, cfg)
+        self.n_paradigms, self.n_opponents = n_paradigms, n_opponents
+        features = n_adversaries * 5 + 1 + n_paradigms + n_opponents
+        hidden = self.cfg.hidden
+        self.state_encoder = nn.Sequential(nn.Linear(features, hidden), nn.ReLU())
+        self.head = nn.Sequential(nn.Linear(2 * hidden, hidden), nn.ReLU(), ValueHead(hidden))
+
+    def forward(self, lidar, goal_polar, velocity, pose, state_velocity, active, tau, paradigm, opponent):
+        seen = self.encoder(lidar, goal_polar, velocity)  # [*B, K, H]
+        known = privileged_features(
+            pose, state_velocity, active, tau, paradigm, opponent, self.n_paradigms, self.n_opponents
+        )
+        known = self.state_encoder(known)[..., None, :].expand_as(seen)
+        return self.head(torch.cat((seen, known), -1))

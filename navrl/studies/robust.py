@@ -57,10 +57,11 @@ def set_config(study: StudyConfig, adversaries: AdversarySet, scenario: str) -> 
 
 
 def _fingerprint(name: str) -> str:
-    """A controller or adversary name, with the size and content hash of a policy file."""
+    """A controller or adversary name with the content hash of its policy file (a copied or
+    renamed file keeps its cached cells; a retrained one at the same path does not)."""
     path = Path(name)
     if name.endswith(".pt") and path.is_file():
-        return f"{path.resolve()}:{hashlib.sha256(path.read_bytes()).hexdigest()[:16]}"
+        return f"file:{hashlib.sha256(path.read_bytes()).hexdigest()[:16]}"
     from navrl.training.pretrained import available
 
     shipped = Path(__file__).resolve().parents[1] / "pretrained" / f"{name}.pt"

@@ -130,3 +130,34 @@ def test_bf16_trunk_matches_fp32_closely_and_returns_fp32():
 def test_unknown_precision_names_the_key():
     with pytest.raises(ValueError, match=r"model\.precision"):
         LidarEncoder(3, 360, MAX_RANGE, cfg=ModelConfig(precision="fp8"))
+
+
+def test_privileged_critic_reads_the_state_and_the_actor_does_not():
+    import navrl
+    from navrl.config.model_schema import ModelConfig
+    from navrl.models.builders import PRIVILEGED_KEYS, make_navigator_actor, make_navigator_critic
+    from navrl.models.navigator import privileged_features
+
+    env = navrl.make_env("chasing", num_envs=3, compile=False)
+    cfg = ModelConfig(privileged_critic=True)
+    critic = make_navigator_critic(env.full_observation_spec, cfg)
+    actor = make_navigator_actor(env.full_observation_spec, env.full_action_spec, cfg)
+    assert set(PRIVILEGED_KEYS) <= set(critic.in_keys)
+    assert not any(k[0] == "state" for k in actor.in_keys)  # the deployed part sees its sensors only
+    td = env.reset()
+    value = critic(td.clone())["navigator", "state_value"]
+    assert value.shape == (3, 1, 1)
+    # Moving one adversary (same scans, goal and velocity) changes the privileged critic's value.
+    moved = td.clone()
+    moved["state", "pose"][:, 1, :2] += 1.0
+    assert not torch.allclose(critic(moved)["navigator", "state_value"], value)
+    # Hand-computed features: protagonist at the origin facing +y; adversary 2 m ahead moving at 1 m/s
+    # towards it; second adversary removed (all zeros).
+    pose = torch.tensor([[[0.0, 0.0, torch.pi / 2], [0.0, 2.0, -torch.pi / 2], [5.0, 5.0, 0.0]]])
+    vel = torch.tensor([[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0]]])
+    active = torch.tensor([[True, True, False]])
+    f = privileged_features(
+        pose, vel, active, torch.tensor([[0.5]]), torch.tensor([[1]]), torch.tensor([[2]]), 3, 4
+    )
+    expected = [2.0, 0.0, -1.0, 0.0, 1.0] + [0.0] * 5 + [0.5] + [0, 1, 0] + [0, 0, 1, 0]
+    assert torch.allclose(f, torch.tensor([expected]), atol=1e-5)
