@@ -52,6 +52,7 @@ suite:
     - {name: cotrained_discrete, kind: co-trained, adversary_policy: navrl_discrete}
     - {name: cotrained_linear, kind: co-trained, adversary_policy: navrl_linear}
     - {name: cotrained_sigmoid, kind: co-trained, adversary_policy: navrl_sigmoid}
+    - {name: cotrained_robust, kind: co-trained, adversary_policy: navrl_robust}
     # (b) the authors' test adversaries: 1 m/s, perception sigma 1.0 / 0.5 / 0.8 m (rho^2 = 1/sigma^2)
     - name: authors_test
       kind: authors

@@ -28,8 +28,6 @@ from navrl.game.observations import goal_polar
 from navrl.game.scripted import ScriptedAdversary
 
 NAV, ADV = "navigator", "adversary"
-# Shipped learned navigator policies (navrl/pretrained/<name>.pt).
-LEARNED = ("navrl_discrete", "navrl_linear", "navrl_sigmoid", "drlmaca")
 
 
 def _shipped() -> list[str]:
@@ -56,7 +54,7 @@ def check_controller(name: str, env: EnvConfig | None = None) -> None:
     (trained with the LIDAR of ``env``, when given)."""
     if name in available_controllers():
         return
-    if name in LEARNED or name.endswith(".pt"):
+    if name in _shipped() or name.endswith(".pt"):
         check_policy(name, "controller")
         if "navigator_actor" not in _load(name):
             raise ConfigError(
@@ -67,7 +65,7 @@ def check_controller(name: str, env: EnvConfig | None = None) -> None:
             check_sensors(name, env)
         return
     raise ConfigError(
-        f"unknown controller {name!r}; available: {available_controllers() + list(LEARNED)}"
+        f"unknown controller {name!r}; available: {available_controllers() + _shipped()}"
         " or a path/to/policy.pt"
     )
 

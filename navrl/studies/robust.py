@@ -66,7 +66,7 @@ def _fingerprint(name: str) -> str:
 
     shipped = Path(__file__).resolve().parents[1] / "pretrained" / f"{name}.pt"
     if name in available() and shipped.is_file():
-        return f"{name}:{hashlib.sha256(shipped.read_bytes()).hexdigest()[:16]}"
+        return f"file:{hashlib.sha256(shipped.read_bytes()).hexdigest()[:16]}"
     return name
 
 
@@ -235,7 +235,8 @@ def plot_matrix(records: list[dict[str, Any]], path: str | Path, title: str = ""
                     color="white" if v < 0.6 else "black",
                 )
         ax.set_xticks(range(len(sets)), sets, rotation=60, ha="right", fontsize=7)
-        ax.set_yticks(range(len(controllers)), controllers, fontsize=8)
+        # Controller names on the first panel only: the panels share their rows.
+        ax.set_yticks(range(len(controllers)), controllers if ax is axes[0][0] else [], fontsize=8)
         ax.set_title(scenario)
     fig.colorbar(image, ax=axes[0].tolist(), shrink=0.8, label="success")
     if title:

@@ -153,6 +153,10 @@ def test_every_ablation_row_composes_validates_and_keeps_the_frame_budget(row):
         "adversary_conv": ("model.adversary_network", "conv"),
         "ppo_paper": ("algo.lr", 5e-5),
         "reference": ("schedule.name", "sigmoid"),
+        "scripted_opponents": ("env.opponents.scripted_fraction", 0.4),
+        "tau_rehearsal": ("env.opponents.tau_rehearsal", 0.25),
+        "privileged_critic": ("model.privileged_critic", True),
+        "robust": ("env.opponents.scripted_fraction", 0.4),
     }
     key, value = expected[row]
     node = cfg

@@ -1,0 +1,5 @@
+- experiment=robust
+- schedule=sigmoid
+- seed=0
+- model.privileged_critic=true
+- name=robust_priv
