@@ -28,6 +28,8 @@ from navrl.game.observations import goal_polar
 from navrl.game.scripted import ScriptedAdversary
 
 NAV, ADV = "navigator", "adversary"
+# The policies the docs name: a missing one is "not shipped" (with the fix), not "unknown".
+DOCUMENTED_POLICIES = ("navrl_discrete", "navrl_linear", "navrl_sigmoid", "navrl_robust", "drlmaca")
 
 
 def _shipped() -> list[str]:
@@ -54,7 +56,7 @@ def check_controller(name: str, env: EnvConfig | None = None) -> None:
     (trained with the LIDAR of ``env``, when given)."""
     if name in available_controllers():
         return
-    if name in _shipped() or name.endswith(".pt"):
+    if name in _shipped() or name in DOCUMENTED_POLICIES or name.endswith(".pt"):
         check_policy(name, "controller")
         if "navigator_actor" not in _load(name):
             raise ConfigError(
