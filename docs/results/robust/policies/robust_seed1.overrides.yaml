@@ -1,0 +1,4 @@
+- experiment=robust
+- schedule=sigmoid
+- seed=1
+- name=robust
