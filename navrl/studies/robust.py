@@ -26,6 +26,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from navrl.config.schema import ConfigError
 from navrl.config.study_schema import AdversarySet, StudyConfig
 from navrl.evaluation.metrics import wilson_interval
 from navrl.evaluation.report import evaluated_record, json_safe, label
@@ -98,6 +99,17 @@ def cell_key(cfg: StudyConfig, scenario: str, controller: str) -> str:
     return hashlib.sha256(json.dumps(what, sort_keys=True, default=str).encode()).hexdigest()[:24]
 
 
+def unique_labels(controllers: list[str]) -> dict[str, str]:
+    """Controller -> its table label: the file stem of a policy path, or ``<folder>/<stem>`` where
+    two stems collide (e.g. the ``policy.pt`` of every run of a multirun)."""
+    short = {c: label(c) for c in controllers}
+    counts = {v: list(short.values()).count(v) for v in short.values()}
+    return {
+        c: f"{Path(c).parent.name}/{short[c]}" if counts[short[c]] > 1 and c.endswith(".pt") else short[c]
+        for c in controllers
+    }
+
+
 def run_cells(study: StudyConfig, cache_dir: Path, progress: bool = True) -> list[dict[str, Any]]:
     """Every (set, scenario, controller) cell's record, from the cache where it holds one."""
     cache_dir.mkdir(parents=True, exist_ok=True)
@@ -109,6 +121,9 @@ def run_cells(study: StudyConfig, cache_dir: Path, progress: bool = True) -> lis
                 plan.append((adversaries, scenario, controller, cfg))
     for adversaries in study.suite.selected:  # every input checked before the first episode
         preflight(dataclasses.replace(set_config(study, adversaries, study.scenarios[0]), figures=False))
+    labels = unique_labels(list(study.controllers))
+    if len(set(labels.values())) != len(labels):
+        raise ConfigError(f"controllers {list(study.controllers)}: two of them share the label {labels}")
     records = []
     bar = tqdm(plan, desc="suite cells", unit="cell", disable=not progress)
     for adversaries, scenario, controller, cfg in bar:
@@ -121,7 +136,7 @@ def run_cells(study: StudyConfig, cache_dir: Path, progress: bool = True) -> lis
             record = json_safe(evaluated_record(result, cfg))
             path.write_text(json.dumps(record, indent=2))
         records.append(
-            record | {"set": adversaries.name, "set_kind": adversaries.kind, "controller": label(controller)}
+            record | {"set": adversaries.name, "set_kind": adversaries.kind, "controller": labels[controller]}
         )
     return records
 

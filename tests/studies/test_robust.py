@@ -14,7 +14,7 @@ import pytest
 from navrl.config import load
 from navrl.config.schema import ConfigError
 from navrl.config.study_schema import AdversarySet, StudyConfig, SuiteConfig, validate_study
-from navrl.studies.robust import scores, set_config
+from navrl.studies.robust import scores, set_config, unique_labels
 from tests.evaluation.conftest import save_tiny_policy
 
 
@@ -129,3 +129,13 @@ def test_cli_reports_a_bad_suite_key(tmp_path):
     ]
     proc = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "OMP_NUM_THREADS": "1"})
     assert proc.returncode == 2 and "suite.only" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_policy_files_with_one_stem_get_their_folder_in_the_label():
+    labels = unique_labels(["runs/a/policy.pt", "runs/b/policy.pt", "x/navrl_y.pt", "cadrl"])
+    assert labels == {
+        "runs/a/policy.pt": "a/policy",
+        "runs/b/policy.pt": "b/policy",
+        "x/navrl_y.pt": "navrl_y",
+        "cadrl": "cadrl",
+    }
