@@ -1,0 +1,3 @@
+- experiment=robust
+- schedule=sigmoid
+- seed=2
