@@ -14,7 +14,7 @@ from tensordict.nn import TensorDictModuleBase
 from torch import Tensor
 
 from navrl.config.controller_schema import OracleConfig
-from navrl.config.schema import SCRIPTED_STRATEGIES, EnvConfig
+from navrl.config.schema import EnvConfig
 from navrl.game.aggressiveness import aggressiveness
 from navrl.game.scripted import ScriptedAdversary
 from navrl.sim import unicycle_step
@@ -56,8 +56,7 @@ class OraclePlanner(TensorDictModuleBase):
             },
             [r],
         )
-        every = self.scripted.commands(state)
-        return every[:, :, SCRIPTED_STRATEGIES.index(model)]
+        return self.scripted.commands(state, (model,))[:, :, 0]
 
     def _cost(self, model: str, pose: Tensor, velocity: Tensor, goal: Tensor, half: Tensor, tau: Tensor,
               present: Tensor) -> Tensor:  # fmt: skip

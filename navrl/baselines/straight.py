@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import torch
 from tensordict.nn import TensorDictModule
 from torch import Tensor, nn
+
+from navrl.sim import heading_command
 
 
 def straight_to_goal_command(
@@ -12,10 +13,7 @@ def straight_to_goal_command(
 ) -> Tensor:
     """(v, omega) ``[..., 2]`` from goal (distance m, bearing rad) ``[..., 2]``: turn with a
     proportional gain, drive at v_max scaled by how well the robot faces the goal."""
-    bearing = goal_polar[..., 1]
-    omega = (heading_gain * bearing).clamp(-omega_max, omega_max)
-    v = v_max * torch.cos(bearing).clamp_min(0.0) ** 2
-    return torch.stack((v, omega), dim=-1)
+    return heading_command(goal_polar[..., 1], v_max, omega_max, heading_gain)
 
 
 class StraightToGoal(nn.Module):

@@ -25,6 +25,7 @@ from torch import Tensor
 
 from navrl.config.schema import SCRIPTED_STRATEGIES, EnvConfig, OpponentConfig
 from navrl.game.aggressiveness import aggressiveness
+from navrl.sim import heading_command
 from navrl.sim.geometry import wrap_angle
 
 ADV = "adversary"
@@ -44,9 +45,7 @@ def steer_towards(pose: Tensor, target: Tensor, speed: Tensor, omega_max: float,
     the heading error (0 when facing away: it turns in place first)."""
     delta = target - pose[..., :2]
     error = wrap_angle(torch.atan2(delta[..., 1], delta[..., 0]) - pose[..., 2])
-    omega = (gain * error).clamp(-omega_max, omega_max)
-    v = speed * torch.cos(error).clamp_min(0.0) ** 2
-    return torch.stack((v, omega), dim=-1)
+    return heading_command(error, speed, omega_max, gain)
 
 
 def intercept_point(
@@ -96,8 +95,9 @@ class ScriptedAdversary(TensorDictModuleBase):
         """The strategies' constants."""
         return self.env.opponents
 
-    def commands(self, state: TensorDictBase) -> Tensor:
-        """Commands ``[B, M, len(SCRIPTED_STRATEGIES), 2]`` of every strategy for every adversary."""
+    def commands(self, state: TensorDictBase, strategies: tuple[str, ...] = SCRIPTED_STRATEGIES) -> Tensor:
+        """Commands ``[B, M, len(strategies), 2]`` of each named strategy for every adversary (only
+        those are computed)."""
         oc, k = self.opponents, self.k
         pose, velocity, goal = state["pose"], state["velocity"], state["goal"][..., 0, :]
         tau, draw = state["tau"].squeeze(-1), state["opponent_draw"].squeeze(-1)
@@ -109,43 +109,50 @@ class ScriptedAdversary(TensorDictModuleBase):
             speed = speed * (low + (high - low) * draw)
         speed = speed[..., None].expand(*speed.shape, m)
         robot = pose[..., :1, :2].expand_as(adv[..., :2])
-        heading = pose[..., 0, 2]
-        robot_velocity = velocity[..., 0, :1] * torch.stack((heading.cos(), heading.sin()), -1)
-        robot_velocity = robot_velocity[..., None, :].expand_as(robot)
         omega_max = self.env.limits.adversary_omega_max
-        pursuit = steer_towards(adv, robot, speed, omega_max)
-        lead_target = intercept_point(adv[..., :2], robot, robot_velocity, speed, oc.lead_horizon)
-        lead = steer_towards(adv, lead_target, speed, omega_max)
-        # Goalkeeper line: guard_distance from the goal towards the robot (never past half the way).
-        to_robot = pose[..., 0, :2] - goal
-        gap = torch.linalg.vector_norm(to_robot, dim=-1, keepdim=True).clamp_min(1e-6)
-        along = to_robot / gap
-        side = torch.stack((-along[..., 1], along[..., 0]), -1)
-        g_low, g_high = oc.guard_distance
-        guard = (g_low + (g_high - g_low) * draw)[..., None].minimum(0.5 * gap)
-        offsets = (torch.arange(m, device=pose.device, dtype=pose.dtype) - (m - 1) / 2) * oc.guard_spacing
-        post = (goal + along * guard)[..., None, :] + offsets[:, None] * side[..., None, :]
-        near = torch.linalg.vector_norm(adv[..., :2] - robot, dim=-1) < oc.charge_radius
-        block_target = torch.where(near[..., None], robot, post)
-        # Hold the post: slow down on arrival instead of circling it.
-        to_post = torch.linalg.vector_norm(block_target - adv[..., :2], dim=-1)
-        block_speed = torch.where(near, speed, speed.minimum(oc.arrive_gain * to_post))
-        # On its post it faces the protagonist rather than spinning about the post.
-        at_post = (to_post < oc.post_tolerance)[..., None]
-        block = steer_towards(adv, torch.where(at_post, robot, block_target), block_speed, omega_max)
-        by_name = {"pursuit": pursuit, "lead": lead, "blocker": block}
-        return torch.stack([by_name[s] for s in SCRIPTED_STRATEGIES], dim=-2)
+
+        def pursuit() -> Tensor:
+            return steer_towards(adv, robot, speed, omega_max)
+
+        def lead() -> Tensor:
+            heading = pose[..., 0, 2]
+            robot_velocity = velocity[..., 0, :1] * torch.stack((heading.cos(), heading.sin()), -1)
+            robot_velocity = robot_velocity[..., None, :].expand_as(robot)
+            target = intercept_point(adv[..., :2], robot, robot_velocity, speed, oc.lead_horizon)
+            return steer_towards(adv, target, speed, omega_max)
+
+        def blocker() -> Tensor:
+            # Goalkeeper line: guard_distance from the goal towards the robot (never past half the way).
+            to_robot = pose[..., 0, :2] - goal
+            gap = torch.linalg.vector_norm(to_robot, dim=-1, keepdim=True).clamp_min(1e-6)
+            along = to_robot / gap
+            side = torch.stack((-along[..., 1], along[..., 0]), -1)
+            g_low, g_high = oc.guard_distance
+            guard = (g_low + (g_high - g_low) * draw)[..., None].minimum(0.5 * gap)
+            offsets = (torch.arange(m, device=pose.device, dtype=pose.dtype) - (m - 1) / 2) * oc.guard_spacing
+            post = (goal + along * guard)[..., None, :] + offsets[:, None] * side[..., None, :]
+            near = torch.linalg.vector_norm(adv[..., :2] - robot, dim=-1) < oc.charge_radius
+            target = torch.where(near[..., None], robot, post)
+            # Hold the post: slow down on arrival instead of circling it.
+            to_post = torch.linalg.vector_norm(target - adv[..., :2], dim=-1)
+            block_speed = torch.where(near, speed, speed.minimum(oc.arrive_gain * to_post))
+            # On its post it faces the protagonist rather than spinning about the post.
+            at_post = (to_post < oc.post_tolerance)[..., None]
+            return steer_towards(adv, torch.where(at_post, robot, target), block_speed, omega_max)
+
+        by_name = {"pursuit": pursuit, "lead": lead, "blocker": blocker}
+        return torch.stack([by_name[s]() for s in strategies], dim=-2)
 
     def forward(self, td: TensorDictBase) -> TensorDictBase:
         """td -> td with ``("adversary", "action")`` ``[B, M, 2]``."""
-        every = self.commands(td["state"])
         if self.strategy is not None:
-            action = every[..., SCRIPTED_STRATEGIES.index(self.strategy), :]
+            action = self.commands(td["state"], (self.strategy,))[..., 0, :]
         else:
+            every = self.commands(td["state"])
             code = (td["state", "opponent"].squeeze(-1) - 1).clamp_min(0)  # [B]
             pick = code[..., None, None, None].expand(*every.shape[:-2], 1, 2)
             action = every.gather(-2, pick).squeeze(-2)
-        td.set((ADV, "action"), action.to(every.dtype))
+        td.set((ADV, "action"), action)
         return td
 
 

@@ -8,7 +8,7 @@ from navrl.sim.geometry import (
     to_local_frame,
     wrap_angle,
 )
-from navrl.sim.kinematics import clip_commands, unicycle_step
+from navrl.sim.kinematics import clip_commands, heading_command, unicycle_step
 from navrl.sim.layouts import Arena, LayoutError, Obstacles
 from navrl.sim.lidar import beam_angles, lidar_scan
 from navrl.sim.world import Contacts, World
@@ -24,6 +24,7 @@ __all__ = [
     "boxes_outside_arena",
     "boxes_overlap",
     "clip_commands",
+    "heading_command",
     "lidar_scan",
     "polar",
     "to_local_frame",

@@ -29,3 +29,12 @@ def unicycle_step(pose: Tensor, velocity: Tensor, dt: float) -> Tensor:
 def clip_commands(command: Tensor, low: Tensor, high: Tensor) -> Tensor:
     """Clips commands ``[*B, N, 2]`` into per-agent boxes ``low``/``high`` (broadcastable)."""
     return torch.maximum(torch.minimum(command, high), low)
+
+
+def heading_command(bearing: Tensor, speed: Tensor | float, omega_max: float, gain: float = 2.0) -> Tensor:
+    """Unicycle command ``[..., 2]`` (v m/s, omega rad/s) towards a point at ``bearing [...]`` (rad,
+    own frame): omega = gain * bearing saturated at omega_max, v = speed * max(cos bearing, 0)^2
+    (0 when it faces away: it turns in place first)."""
+    omega = (gain * bearing).clamp(-omega_max, omega_max)
+    v = speed * torch.cos(bearing).clamp_min(0.0) ** 2
+    return torch.stack((v, omega), dim=-1)

@@ -143,7 +143,7 @@ def run_cells(study: StudyConfig, cache_dir: Path, progress: bool = True) -> lis
 
 def successes(record: dict[str, Any]) -> tuple[int, int]:
     """(successful robot-episodes, scored robot-episodes) of a cell record."""
-    n = int(record["robot_episodes"]) if "robot_episodes" in record else int(record["episodes"])
+    n = int(record["robot_episodes"])
     return round(record["success_rate"] * n), n
 
 

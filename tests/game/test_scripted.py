@@ -126,14 +126,21 @@ def test_env_draws_opponents_and_rehearsal_per_row():
 
 
 def test_no_fractions_no_draws_rollouts_unchanged():
-    a = NavigationGame(_game())
-    b = NavigationGame(_game(speed_scale=[0.2, 0.3]))  # constants only: still no draws
+    a = NavigationGame(_game(speed_scale=[0.2, 0.3]))  # constants only: still no draws
+    b = NavigationGame(_game())
+    b._draw_opponents = lambda rows: b.tau[rows]  # the env as it was before opponents existed
+    a.reset(), b.reset()
+    assert torch.equal(a.rng.get_state(), b.rng.get_state())  # no extra draw from the env's RNG
     torch.manual_seed(0)  # the random actions of rollout() come from torch's RNG
     ra = a.rollout(5, break_when_any_done=False)
     torch.manual_seed(0)
     rb = b.rollout(5, break_when_any_done=False)
     assert torch.equal(ra["next", "state", "pose"], rb["next", "state", "pose"])
     assert torch.all(ra["state", "opponent"] == 0)
+    # With a fraction > 0 the same reset does draw (the check above can fail).
+    c = NavigationGame(_game(scripted_fraction=0.5))
+    c.reset()
+    assert not torch.equal(c.rng.get_state(), b.rng.get_state())
 
 
 @pytest.mark.parametrize(
