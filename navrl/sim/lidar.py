@@ -68,10 +68,13 @@ def arena_exit_distance(pose: Tensor, beam_cos: Tensor, beam_sin: Tensor, arena_
     c, s = torch.cos(pose[..., 2:3]), torch.sin(pose[..., 2:3])
     dx = c * beam_cos - s * beam_sin
     dy = s * beam_cos + c * beam_sin
-    # Exactly parallel to a wall: that wall is never reached (1/0 = inf, and inf - x = inf).
+    # Exactly parallel to a wall: that wall is never reached (x / 0 = inf for x > 0). A sensor on
+    # the wall line it faces reads 0 (touching counts), also along the wall, where 0 / 0 is NaN.
     x, y = pose[..., 0:1], pose[..., 1:2]
-    tx = (torch.copysign(torch.full_like(dx, arena_half), dx) - x) / dx
-    ty = (torch.copysign(torch.full_like(dy, arena_half), dy) - y) / dy
+    gap_x = torch.copysign(torch.full_like(dx, arena_half), dx) - x
+    gap_y = torch.copysign(torch.full_like(dy, arena_half), dy) - y
+    tx = torch.where(gap_x == 0, torch.zeros_like(dx), gap_x / dx)
+    ty = torch.where(gap_y == 0, torch.zeros_like(dy), gap_y / dy)
     return torch.minimum(tx, ty).clamp_min(0.0)
 
 
