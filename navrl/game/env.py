@@ -13,6 +13,7 @@ from navrl.game.dynamics import GameDynamics
 from navrl.game.observations import adversary_view_size, goal_polar
 from navrl.game.rewards import ADVERSARY_TERMS, NAVIGATOR_TERMS
 from navrl.game.specs import make_specs
+from navrl.game.toolchain import compile_usable
 from navrl.sim import Arena, Obstacles, World
 from navrl.sim.layouts import (
     BLOCKING,
@@ -152,7 +153,9 @@ class NavigationGame(EnvBase):
         self.dynamics = GameDynamics(ec, self.world, self.n_navigators, self.n_adversaries)
         # The whole step (physics, LIDAR, rewards) compiles into a few fused kernels. Shapes are
         # static at first; a second batch size makes dynamo compile one shape-generic version.
-        self._advance = torch.compile(self.dynamics) if ec.compile else self.dynamics
+        # Without a compiler toolchain the step runs eagerly (compile_usable warns once).
+        compiled = ec.compile and compile_usable(device)
+        self._advance = torch.compile(self.dynamics) if compiled else self.dynamics
 
     def to(self, device) -> NavigationGame:
         """Moves the env, its state and its static geometry; the RNG is re-seeded on the device."""
