@@ -91,23 +91,23 @@ def load(path: str | os.PathLike, overrides: list[str] | None = None) -> DictCon
 def to_game_config(cfg: DictConfig | dict) -> GameConfig:
     """Turns a composed config (its env/scenario/num_envs/device/seed keys) into a GameConfig."""
     schema = OmegaConf.structured(GameConfig)
-    wanted = {k: cfg[k] for k in ("env", "scenario", "num_envs", "device", "seed") if k in cfg}
-    try:
-        merged = OmegaConf.merge(schema, wanted)
-    except Exception as err:  # omegaconf raises several types; all mean "bad key or type"
+    try:  # reading the values and to_object too: they resolve ${...} and find ??? values
+        wanted = {k: cfg[k] for k in ("env", "scenario", "num_envs", "device", "seed") if k in cfg}
+        merged = OmegaConf.to_object(OmegaConf.merge(schema, wanted))
+    except Exception as err:  # omegaconf raises several types; all mean "bad key, type or value"
         raise ConfigError(f"invalid config: {err}") from err
-    return validate(OmegaConf.to_object(merged))
+    return validate(merged)
 
 
 def to_train_config(cfg: DictConfig | dict) -> TrainConfig:
     """Turns a composed ``conf/train.yaml`` into a validated TrainConfig."""
     schema = OmegaConf.structured(TrainConfig)
-    wanted = {k: v for k, v in cfg.items() if k != "hydra"}
-    try:
-        merged = OmegaConf.merge(schema, wanted)
+    try:  # reading the items and to_object too: they resolve ${...} and find ??? values
+        wanted = {k: v for k, v in cfg.items() if k != "hydra"}
+        merged = OmegaConf.to_object(OmegaConf.merge(schema, wanted))
     except Exception as err:
         raise ConfigError(f"invalid config: {err}") from err
-    return validate_train(OmegaConf.to_object(merged))
+    return validate_train(merged)
 
 
 def _resolve_key(key: str, paths: list[str]) -> str:
@@ -137,4 +137,9 @@ def apply_overrides(cfg: GameConfig, overrides: dict[str, Any]) -> GameConfig:
             node = OmegaConf.merge(node, nested)
         except Exception as err:
             raise ConfigError(f"invalid config value {path}={value!r}: {err}") from err
-    return validate(OmegaConf.to_object(node))
+    try:
+        return validate(OmegaConf.to_object(node))
+    except ConfigError:
+        raise
+    except Exception as err:  # an interpolation or ??? among the values
+        raise ConfigError(f"invalid config: {err}") from err

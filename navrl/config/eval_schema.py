@@ -68,6 +68,9 @@ def validate_eval(cfg: EvalConfig) -> EvalConfig:
         fail("scenarios", cfg.scenarios, "a non-empty list of scenario names (conf/scenario/*.yaml)")
     for key in ("controllers", "scenarios"):
         values = list(getattr(cfg, key))
+        for i, value in enumerate(values):
+            if not isinstance(value, str) or not value:
+                fail(f"{key}[{i}]", value, "a non-empty name or path")
         if len(set(values)) != len(values):
             fail(key, values, "no duplicates")
     if cfg.episodes < 1:

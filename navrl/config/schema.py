@@ -230,6 +230,7 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
         half = cfg.arena.size / 2
         for name in ("x", "y"):
             _check_range(f"{key}.{name}", getattr(box, name), -half, half)
+        _check_range(f"{key}.angle", box.angle, -math.inf, math.inf)  # finite: NaN makes NaN scans
     lim = cfg.limits
     _check_range(f"{prefix}.limits.navigator_half_size", lim.navigator_half_size, 0.0, low_open=True)
     _check_range(f"{prefix}.limits.navigator_v_min", lim.navigator_v_min, 0.0)
@@ -276,10 +277,33 @@ def validate_opponents(cfg: OpponentConfig, prefix: str = "env.opponents") -> No
     _check_range(f"{prefix}.post_tolerance", cfg.post_tolerance, 0.0)
 
 
+def max_agents(cfg: ScenarioConfig, env: EnvConfig) -> int:
+    """How many of the scenario's smallest footprints, each with ``min_spacing`` around it, tile
+    the arena: no layout can place more agents (a bound checked before any buffer is allocated)."""
+    side = 2 * env.limits.navigator_half_size
+    if cfg.layout == "adversarial" and env.aggressiveness.side:
+        side = min(side, env.aggressiveness.side[0])
+    cell = max(side + max(cfg.min_spacing, 0.0), 1e-300)
+    return int(min((env.arena.size / cell) ** 2, 2**62))
+
+
+def validate_counts(cfg: ScenarioConfig, env: EnvConfig, prefix: str = "scenario") -> None:
+    """Checks n_navigators and n_adversaries are integers in [0, max_agents] (see :func:`max_agents`)."""
+    limit = max_agents(cfg, env)
+    for name in ("n_navigators", "n_adversaries"):
+        value = getattr(cfg, name)
+        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= limit:
+            fail(f"{prefix}.{name}", value, f"an integer in [0, {limit}] (footprints that fit the arena)")
+    if cfg.n_navigators + cfg.n_adversaries > limit:
+        fail(f"{prefix}.n_adversaries", cfg.n_adversaries, f"n_navigators + n_adversaries <= {limit}")
+
+
 def validate_scenario(cfg: ScenarioConfig, env: EnvConfig, prefix: str = "scenario") -> None:
     """Checks a ScenarioConfig against the env it will run in."""
     if cfg.layout not in LAYOUTS:
         fail(f"{prefix}.layout", cfg.layout, f"one of {list(LAYOUTS)}")
+    _check_range(f"{prefix}.min_spacing", cfg.min_spacing, 0.0)
+    validate_counts(cfg, env, prefix)
     _check_range(f"{prefix}.tau", cfg.tau, 0.0, 1.0)
     half = env.arena.size / 2
     _check_range(f"{prefix}.wall_margin", cfg.wall_margin, 0.0, half, low_open=True)

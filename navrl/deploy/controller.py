@@ -18,6 +18,7 @@ Example:
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import NamedTuple
 
@@ -83,7 +84,15 @@ class ScanController:
         if isinstance(ranges, torch.Tensor):
             raw = ranges.detach().to(device="cpu", dtype=torch.float32)
         else:  # a copy: ROS buffers are read-only
-            raw = torch.from_numpy(np.array(ranges, dtype=np.float32))
+            try:  # readings beyond float32 become inf, which clean_ranges reads as "no echo"
+                with np.errstate(over="ignore"):
+                    raw = torch.from_numpy(np.array(ranges, dtype=np.float32))
+            except (TypeError, ValueError) as err:
+                raise ValueError(f"scan ranges must be numbers: {err}") from err
+        if raw.ndim != 1 or raw.shape[0] < 1:
+            raise ValueError(f"scan ranges must be a non-empty list of readings, got shape {list(raw.shape)}")
+        if bool(torch.isnan(raw).all()):  # REP 117: NaN is an erroneous reading, not free space
+            raise ValueError("every reading of the scan is NaN (LIDAR fault)")
         n = raw.shape[-1]
         if self._resampler is None or not self._resampler.matches(n, angle_min, angle_increment):
             self._resampler = ScanResampler(
@@ -94,7 +103,10 @@ class ScanController:
 
     def observe_scan(self, ranges: ArrayLike, angle_min: float, angle_increment: float, stamp: float) -> None:
         """Adds a scan taken at ``stamp`` (s): a new frame once ``frame_interval`` has passed, else it
-        replaces the newest frame. The first scan (or one older than the last frame) fills the stack."""
+        replaces the newest frame. The first scan (or one older than the last frame) fills the stack.
+        Raises ValueError for a malformed scan (the frame stack is left as it was)."""
+        if not math.isfinite(stamp):
+            raise ValueError(f"scan stamp must be finite, got {stamp}")
         frame = self.preprocess_scan(ranges, angle_min, angle_increment)
         if self.frames is None or stamp < self._last_push:
             self.frames = frame.expand(self.meta.n_frames, -1).clone()
@@ -115,13 +127,20 @@ class ScanController:
         return self.frames[None], polar, velocity
 
     def to_robot(self, action: torch.Tensor) -> tuple[float, float]:
-        """Policy action [2] (policy units) -> robot command (v m/s, omega rad/s) within its limits."""
-        command = (action.reshape(2) * self.cfg.speed_scale).clamp(-self.robot_limit, self.robot_limit)
+        """Policy action [2] (policy units) -> robot command (v m/s, omega rad/s) within its limits;
+        (0, 0) for a non-finite action (clamping would turn NaN into NaN and inf into full speed)."""
+        action = action.reshape(2)
+        if not bool(torch.isfinite(action).all()):
+            return 0.0, 0.0
+        command = (action * self.cfg.speed_scale).clamp(-self.robot_limit, self.robot_limit)
         return float(command[0]), float(command[1])
 
     def command(self, odom: Odometry2D, goal: tuple[float, float] | None) -> tuple[float, float]:
-        """(v m/s, omega rad/s) for the robot: zero without a scan or goal, or within goal_tolerance."""
+        """(v m/s, omega rad/s) for the robot: zero without a scan or goal, within goal_tolerance,
+        or when the odometry or the goal holds NaN or inf."""
         if self.frames is None or goal is None:
+            return 0.0, 0.0
+        if not all(math.isfinite(float(x)) for x in (*odom, *goal)):
             return 0.0, 0.0
         if goal_polar(odom.x, odom.y, odom.yaw, *goal)[0] <= self.cfg.goal_tolerance:
             return 0.0, 0.0

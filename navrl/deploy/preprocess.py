@@ -57,6 +57,8 @@ class ScanResampler:
             raise ValueError(f"need at least one beam in and out, got n_in={n_in}, n_beams={n_beams}")
         if not math.isfinite(angle_increment) or angle_increment == 0:
             raise ValueError(f"angle_increment must be finite and non-zero, got {angle_increment}")
+        if not (math.isfinite(angle_min) and math.isfinite(yaw_offset)):
+            raise ValueError(f"angle_min and yaw_offset must be finite, got {angle_min}, {yaw_offset}")
         self.geometry = (int(n_in), float(angle_min), float(angle_increment))
         self.n_beams = int(n_beams)
         width = 2 * math.pi / n_beams
@@ -65,8 +67,7 @@ class ScanResampler:
         self.bin_of_reading = torch.from_numpy(np.round(np.mod(angles, 2 * math.pi) / width).astype(np.int64))
         self.bin_of_reading %= n_beams
         centres = width * np.arange(n_beams, dtype=np.float64)
-        gap = np.abs(np.angle(np.exp(1j * (centres[:, None] - angles[None, :]))))  # [n_beams, n_in]
-        self.nearest_reading = torch.from_numpy(gap.argmin(axis=1))
+        self.nearest_reading = torch.from_numpy(_nearest_on_circle(centres, angles))
 
     def matches(self, n_in: int, angle_min: float, angle_increment: float) -> bool:
         """Whether this resampler was built for that scan geometry."""
@@ -83,6 +84,30 @@ class ScanResampler:
         binned = binned.scatter_reduce(-1, index, ranges, reduce="amin")
         nearest = ranges[..., self.nearest_reading.to(ranges.device)]
         return torch.minimum(binned, nearest)
+
+
+def _nearest_on_circle(targets: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Index of the angularly nearest of ``angles [M]`` (rad) to each of ``targets [T]`` (rad, in
+    [0, 2 pi)), the lowest index on ties.
+
+    Sorted neighbours instead of a [T, M] distance matrix: memory and time stay O((T + M) log M)
+    for scans of any length (a million-reading message once asked for gigabytes here).
+    """
+    wrapped = np.mod(angles, 2 * math.pi)
+    order = np.argsort(wrapped, kind="stable")  # equal angles keep index order: run starts are lowest
+    ring = wrapped[order]
+    m = ring.shape[0]
+    after = np.searchsorted(ring, targets, side="left")
+    before = (after - 1) % m  # the ring wraps: before the first is the last
+    after %= m
+    picks = []
+    for side in (before, after):
+        first = np.searchsorted(ring, ring[side], side="left")  # first of a run of equal angles
+        idx = order[first]
+        picks.append((np.abs(np.angle(np.exp(1j * (targets - angles[idx])))), idx))
+    (gap_b, idx_b), (gap_a, idx_a) = picks
+    take_b = (gap_b < gap_a) | ((gap_b == gap_a) & (idx_b < idx_a))
+    return np.where(take_b, idx_b, idx_a).astype(np.int64)
 
 
 def wrap_angle(angle: float) -> float:

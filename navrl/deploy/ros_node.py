@@ -43,25 +43,43 @@ class CommandBridge:
         self.goal: tuple[float, float] | None = None
         self.goal_frame = ""
         self._scan_time = self._odom_time = -float("inf")
+        self.scan_error = ""  # why the latest scan was dropped ("" when it was good)
         self.reason = "waiting for a scan"
 
     def on_scan(self, msg: Any, now: float) -> None:
-        """sensor_msgs/LaserScan: a new LIDAR frame (stamped with the scan's header time)."""
-        self.controller.observe_scan(
-            msg.ranges, msg.angle_min, msg.angle_increment, stamp_seconds(msg.header)
-        )
+        """sensor_msgs/LaserScan: a new LIDAR frame (stamped with the scan's header time). A
+        malformed scan is dropped and the robot stops until a good one arrives."""
+        try:
+            self.controller.observe_scan(
+                msg.ranges, float(msg.angle_min), float(msg.angle_increment), stamp_seconds(msg.header)
+            )
+        except Exception as err:  # an exception here would end rclpy.spin: stop and say why instead
+            self._scan_time = -float("inf")
+            self.scan_error = f"bad scan on {self.cfg.scan_topic} dropped: {err}"
+            return
+        self.scan_error = ""
         self._scan_time = now
 
     def on_odom(self, msg: Any, now: float) -> None:
         """nav_msgs/Odometry: planar pose in its frame, forward and yaw speed of the base."""
-        p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
-        self.odom = Odometry2D(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w), t.linear.x, t.angular.z)
+        try:
+            p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+            yaw = yaw_from_quaternion(float(q.x), float(q.y), float(q.z), float(q.w))
+            odom = Odometry2D(float(p.x), float(p.y), yaw, float(t.linear.x), float(t.angular.z))
+        except Exception:  # a malformed message: keep none, the tick stops for want of odometry
+            self.odom, self._odom_time = None, -float("inf")
+            return
+        self.odom = odom
         self.odom_frame = msg.header.frame_id
         self._odom_time = now
 
     def on_goal(self, msg: Any) -> None:
         """geometry_msgs/PoseStamped: the goal position, read in the odometry frame."""
-        self.goal = (msg.pose.position.x, msg.pose.position.y)
+        try:
+            self.goal = (float(msg.pose.position.x), float(msg.pose.position.y))
+        except Exception:  # a malformed goal: drop it, the tick stops and waits for the next one
+            self.goal = None
+            return
         self.goal_frame = msg.header.frame_id
 
     def goal_frame_mismatch(self) -> bool:
@@ -71,7 +89,9 @@ class CommandBridge:
     def tick(self, now: float) -> tuple[float, float]:
         """The command (v m/s, omega rad/s) to publish at time ``now`` (s)."""
         c = self.cfg
-        if now - self._scan_time > c.scan_timeout_s:
+        if self.scan_error:
+            self.reason = self.scan_error
+        elif now - self._scan_time > c.scan_timeout_s:
             self.reason = f"no scan on {c.scan_topic} for {c.scan_timeout_s} s"
         elif self.odom is None or now - self._odom_time > c.odom_timeout_s:
             self.reason = f"no odometry on {c.odom_topic} for {c.odom_timeout_s} s"

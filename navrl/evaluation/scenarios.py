@@ -30,7 +30,7 @@ from tensordict import TensorDict
 
 from navrl.config import CONF_DIR
 from navrl.config.eval_schema import SCRIPTED_ADVERSARIES
-from navrl.config.schema import PARADIGMS, ConfigError, EnvConfig, ScenarioConfig
+from navrl.config.schema import PARADIGMS, ConfigError, EnvConfig, ScenarioConfig, validate_counts
 from navrl.game.aggressiveness import aggressiveness
 from navrl.sim.geometry import boxes_outside_arena, boxes_overlap, square_half
 
@@ -104,11 +104,10 @@ def available_scenarios() -> list[str]:
 
 
 def _structured(name: str, values: dict[str, Any]) -> ScenarioConfig:
-    try:
-        merged = OmegaConf.merge(OmegaConf.structured(ScenarioConfig), values)
-    except Exception as err:  # omegaconf raises several types; all mean "bad key or type"
+    try:  # to_object too: it finds ??? values
+        return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(ScenarioConfig), values))
+    except Exception as err:  # omegaconf raises several types; all mean "bad key, type or value"
         raise ConfigError(f"scenario {name!r}: {err}") from err
-    return OmegaConf.to_object(merged)
 
 
 def _matrix(name: str, key: str, value: Any, width: int) -> torch.Tensor:
@@ -135,8 +134,12 @@ def _drivers(name: str, spec: Any, k: int, m: int) -> tuple[list[str], list[str]
                 f"scenario {name!r}: controllers keys must be navigator/adversary, got {unknown}"
             )
         nav, adv = [spec.get("navigator", TEST)] * k, [spec.get("adversary", "policy")] * m
+    elif not isinstance(spec, list):
+        raise ConfigError(
+            f"scenario {name!r}: controllers must be {{navigator: ..., adversary: ...}} or a list"
+            f" of {k + m} names, got {spec!r}"
+        )
     else:
-        spec = list(spec)
         if len(spec) != k + m:
             raise ConfigError(
                 f"scenario {name!r}: controllers has {len(spec)} entries for {k + m} agents"
@@ -172,13 +175,16 @@ def _explicit(name: str, raw: dict[str, Any]) -> EvalScenario:
         )
     half = None
     if "half_sizes" in extra:
-        half = torch.tensor(extra["half_sizes"], dtype=torch.float32).reshape(-1)
-        if half.shape[0] != n or not torch.all(half > 0):
+        try:
+            half = torch.tensor(extra["half_sizes"], dtype=torch.float32).reshape(-1)
+        except (TypeError, ValueError, RuntimeError) as err:
+            raise ConfigError(f"scenario {name!r}: half_sizes must be {n} numbers > 0, got {err}") from err
+        if half.shape[0] != n or not torch.all((half > 0) & torch.isfinite(half)):
             raise ConfigError(f"scenario {name!r}: half_sizes must be {n} numbers > 0 (one per start)")
     nav, adv = _drivers(name, extra.get("controllers"), k, m)
     if m:
         paradigm = extra.get("paradigm", "chasing")
-        if paradigm not in PARADIGMS:
+        if not isinstance(paradigm, str) or paradigm not in PARADIGMS:
             raise ConfigError(f"scenario {name!r}: paradigm {paradigm!r}: allowed {list(PARADIGMS)}")
         if k != 1:
             raise ConfigError(
@@ -191,21 +197,27 @@ def _explicit(name: str, raw: dict[str, Any]) -> EvalScenario:
     return EvalScenario(name, _structured(name, values), Placement(pose, goal, half), nav, adv)
 
 
-def load_scenario(name: str) -> EvalScenario:
-    """Reads a scenario by name or path (see the module docstring for ``layout: explicit``)."""
+def load_scenario(name: str, env: EnvConfig | None = None) -> EvalScenario:
+    """Reads a scenario by name or path (see the module docstring for ``layout: explicit``); its
+    agent counts are checked against ``env`` (default: the default env) before anything is built."""
     path = scenario_path(name)
-    raw = OmegaConf.to_container(OmegaConf.load(path), resolve=True) or {}
+    try:
+        raw = OmegaConf.to_container(OmegaConf.load(path), resolve=True) or {}
+    except Exception as err:  # yaml and omegaconf raise many types; all mean "not a valid file"
+        raise ConfigError(f"scenario {name!r} ({path}) is not valid YAML: {err}") from err
     if not isinstance(raw, dict):
         raise ConfigError(f"scenario {name!r} ({path}) is not a mapping")
     raw.pop("defaults", None)
     label = str(raw.get("name", path.stem))
     raw["name"] = label
+    env = env if env is not None else EnvConfig()
     if raw.get("layout") == "explicit":
         return _explicit(label, raw)
     stray = [k for k in EXPLICIT_KEYS if k in raw]
     if stray:
         raise ConfigError(f"scenario {label!r}: keys {stray} need layout: explicit")
     cfg = _structured(label, raw)
+    validate_counts(cfg, env, label)
     k = 1 if cfg.layout == "adversarial" else cfg.n_navigators
     m = cfg.n_adversaries if cfg.layout == "adversarial" else 0
     return EvalScenario(label, cfg, None, [TEST] * k, ["policy"] * m)
@@ -236,6 +248,17 @@ def check_placement(scenario: EvalScenario, env: EnvConfig, tau: float) -> None:
             f"scenario {scenario.name!r}: the starts of agents {clashes}"
             " overlap (agents are numbered navigators first, from 0)"
         )
+    obstacles = env.arena.obstacles
+    if obstacles:
+        centre = torch.tensor([[o.x, o.y] for o in obstacles])
+        angle = torch.tensor([o.angle for o in obstacles])
+        extent = torch.tensor([[o.half_x, o.half_y] for o in obstacles])
+        hit = boxes_overlap(xy, th, box, centre, angle, extent).any(-1)
+        if hit.any():
+            raise ConfigError(
+                f"scenario {scenario.name!r}: agents {hit.nonzero().flatten().tolist()} start on an"
+                " obstacle (env.arena.obstacles)"
+            )
     arena_half = env.arena.size / 2
     walls = boxes_outside_arena(xy, th, box, arena_half)
     if walls.any():

@@ -26,18 +26,18 @@ from navrl.evaluation.scenarios import EvalScenario, check_placement, load_scena
 
 def to_eval_config(cfg: DictConfig | dict) -> EvalConfig:
     """A composed ``conf/eval.yaml`` -> validated EvalConfig."""
-    wanted = {k: v for k, v in cfg.items() if k != "hydra"}
-    try:
-        merged = OmegaConf.merge(OmegaConf.structured(EvalConfig), wanted)
-    except Exception as err:  # omegaconf raises several types; all mean "bad key or type"
+    try:  # reading the items and to_object too: they resolve ${...} and find ??? values
+        wanted = {k: v for k, v in cfg.items() if k != "hydra"}
+        merged = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(EvalConfig), wanted))
+    except Exception as err:  # omegaconf raises several types; all mean "bad key, type or value"
         raise ConfigError(f"invalid config: {err}") from err
-    return validate_eval(OmegaConf.to_object(merged))
+    return validate_eval(merged)
 
 
 def preflight(cfg: EvalConfig) -> list[EvalScenario]:
     """Every check that can fail before any episode runs: scenarios, placements, controllers,
     checkpoints, the adversary policy. Returns the loaded scenarios."""
-    scenarios = [load_scenario(name) for name in cfg.scenarios]
+    scenarios = [load_scenario(name, cfg.env) for name in cfg.scenarios]
     for sc in scenarios:
         check_placement(sc, cfg.env, cfg.tau)
         with_adversaries(sc, cfg.n_adversaries)

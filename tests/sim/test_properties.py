@@ -130,7 +130,12 @@ def test_scans_equal_the_shapely_reference(layout):
     got = world.scan(pose, half, k)[0].numpy()
     ref = reference_world_scan(world, pose, half, k)[0]
     err = np.where(_grazing(world, pose, half, k), 0.0, np.abs(got - ref))
-    assert err.max() < REFERENCE_TOL, f"max error {err.max()} at {np.unravel_index(err.argmax(), err.shape)}"
+    obs = world.arena.obstacles
+    where = f"arena half {world.arena.half}, max_range {world.max_range}, obstacles {obs.center.tolist()}"
+    where += f" {obs.angle.tolist()} {obs.half.tolist()}; got {got.tolist()} vs {ref.tolist()}"
+    assert err.max() < REFERENCE_TOL, (
+        f"max error {err.max()} at {np.unravel_index(err.argmax(), err.shape)}; {where}"
+    )
 
 
 @given(layouts(), st.data())
