@@ -44,7 +44,9 @@ def _pinned_torch() -> str:
 @pytest.mark.parametrize("dockerfile", DOCKERFILES, ids=lambda p: p.name)
 def test_dockerfile_structure(dockerfile):
     assert dockerfile.is_file()
-    assert _of(dockerfile, "FROM") == ["python:3.11-slim"]
+    # FROM is a build argument (a registry mirror's image, or docker/build-base.sh's), python by default.
+    assert _of(dockerfile, "FROM") == ["${BASE}"]
+    assert instructions(dockerfile)[0] == ("ARG", "BASE=python:3.11-slim")
     copies = _of(dockerfile, "COPY")
     sources = [s for args in copies for s in _copy_sources(args)]
     assert sources, "no COPY"
@@ -57,7 +59,10 @@ def test_dockerfile_structure(dockerfile):
     code_copy = next(i for i, (w, a) in enumerate(steps) if w == "COPY" and "navrl" in _copy_sources(a))
     installs = [i for i, (w, a) in enumerate(steps) if w == "RUN" and "pip install -r" in a]
     assert installs and first_copy < installs[0] < code_copy, "install the dependencies before the code"
-    assert _of(dockerfile, "ENTRYPOINT") == ['["navrl-train"]']
+    # tini as PID 1 passes SIGTERM on (navrl-train checkpoints); the toolchain torch.compile needs.
+    assert _of(dockerfile, "ENTRYPOINT") == ['["/usr/bin/tini", "--", "navrl-train"]']
+    apt = " ".join(r for r in _of(dockerfile, "RUN") if "apt-get install" in r)
+    assert all(p in apt for p in ("g++", "tini", "libpython3-dev", "Python.h"))
     users = _of(dockerfile, "USER")
     assert users and users[-1] not in ("root", "0"), "the image must run as a non-root user"
     assert any("useradd" in r and users[-1] in r for r in _of(dockerfile, "RUN"))
@@ -68,7 +73,8 @@ def test_dockerfile_structure(dockerfile):
 
 def test_cpu_image_uses_the_cpu_wheel():
     runs = " ".join(_of(DOCKERFILES[0], "RUN"))
-    assert f"--index-url https://download.pytorch.org/whl/cpu {_pinned_torch()}" in runs
+    assert f"--index-url ${{TORCH_INDEX}} {_pinned_torch()}" in runs
+    assert "TORCH_INDEX=https://download.pytorch.org/whl/cpu" in _of(DOCKERFILES[0], "ARG")
 
 
 def test_dockerignore_keeps_the_context_small_but_not_the_sources():
