@@ -108,7 +108,8 @@ def test_sensor_on_a_wall_line_reads_finite_along_the_wall():
 
 
 def _grazing(world: World, pose: torch.Tensor, half: torch.Tensor, k: int) -> np.ndarray:
-    """bool [K, R]: beams whose ray passes within GRAZE of a box corner (tangent hits)."""
+    """bool [K, R]: beams whose ray passes within GRAZE of a box corner (tangent hits), and every
+    beam of a sensor within GRAZE of a box face."""
     obs = world.arena.obstacles
     corners = [box_corners(pose[0, :, :2], pose[0, :, 2], square_half(half[0])).reshape(-1, 2)]
     if obs.count:
@@ -121,7 +122,14 @@ def _grazing(world: World, pose: torch.Tensor, half: torch.Tensor, k: int) -> np
     start = np.broadcast_to(pose[0, :k, None, :2].double().numpy(), (k, r, 2))
     end = start + world.max_range * np.stack((np.cos(ang), np.sin(ang)), -1)
     rays = shapely.linestrings(np.stack((start, end), -2))
-    return (shapely.distance(rays[..., None], pts) < GRAZE).any(-1)
+    grazing = (shapely.distance(rays[..., None], pts) < GRAZE).any(-1)
+    # A sensor on a face (within GRAZE) reads 0 on every beam (touching counts); shapely's
+    # intersections lose such a sensor (found at 2e-299 m inside an obstacle's face).
+    flat = torch.cat(corners[:-1]).reshape(-1, 4, 2).double().numpy()
+    faces = shapely.boundary(shapely.polygons(flat))
+    origin = shapely.points(pose[0, :k, :2].double().numpy())
+    on_face = (shapely.distance(origin[:, None], faces[None, :]) < GRAZE).any(-1)
+    return grazing | on_face[:, None]
 
 
 @given(layouts(inside=0.95, dtype=F64))
