@@ -3,21 +3,39 @@
 from __future__ import annotations
 
 import json
+import sys
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from navrl.config import CONF_DIR, to_train_config
+from navrl.config.schema import ConfigError
 
 
 @hydra.main(config_path=str(CONF_DIR), config_name="train", version_base=None)
 def main(cfg: DictConfig) -> float:
     """Builds the trainer from the composed config, trains, prints a summary; returns success."""
     from navrl.training import Trainer
+    from navrl.training.checkpoint import CheckpointError
+    from navrl.training.ppo import NonFiniteUpdateError
 
     run_dir = HydraConfig.get().runtime.output_dir
-    summary = Trainer(to_train_config(cfg), run_dir).run()
+    try:
+        summary = Trainer(to_train_config(cfg), run_dir).run()
+    except (ConfigError, CheckpointError) as err:
+        print(f"navrl-train: {err}", file=sys.stderr)
+        sys.exit(2)
+    except NonFiniteUpdateError as err:
+        print(f"navrl-train: {err}", file=sys.stderr)
+        sys.exit(1)
+    if summary.get("interrupted"):
+        print(
+            f"\nnavrl-train {summary['name']}: stopped by {summary['interrupted']} after "
+            f"{summary['iterations']} iterations ({summary['frames']:,} frames); resume with\n"
+            f"  navrl-train ... resume={summary['resume']}"
+        )
+        return float("nan")
     ev, ev0 = summary["eval_tau1"], summary["eval_tau0"]
     print(
         f"\nnavrl-train {summary['name']}: {summary['iterations']} iterations, "

@@ -67,6 +67,9 @@ class AlgoConfig:
     max_grad_norm: float = 0.5
     normalize_advantage: bool = True
     train_adversaries: bool = True
+    # A minibatch step whose loss or gradient is NaN/inf is skipped (and logged); this many
+    # skipped in a row stop the run, the last checkpoint (always finite) left as it was.
+    max_nonfinite_updates: int = 10
 
 
 @dataclass
@@ -234,6 +237,7 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
         ("horizon", a.horizon, 1),
         ("minibatch_size", a.minibatch_size, 1),
         ("epochs", a.epochs, 1),
+        ("max_nonfinite_updates", a.max_nonfinite_updates, 1),
     ):
         if value < low:
             fail(f"algo.{key}", value, f"an integer >= {low}")

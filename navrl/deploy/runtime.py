@@ -39,10 +39,19 @@ class TorchRunner:
 
 
 def load_torchscript(path: str | Path) -> nn.Module:
-    """Loads a TorchScript file on the CPU (torch 2.13 marks ``torch.jit`` deprecated; it still works)."""
+    """Loads a TorchScript file on the CPU (torch 2.13 marks ``torch.jit`` deprecated; it still works).
+
+    TorchScript's unpickler resolves only TorchScript types: a file naming any other global (a
+    crafted pickle) is refused with ValueError, never run."""
+    if not Path(path).is_file():
+        raise ValueError(f"policy file {str(path)!r} does not exist")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)
-        return torch.jit.load(str(path), map_location="cpu")
+        try:
+            return torch.jit.load(str(path), map_location="cpu")
+        except RuntimeError as err:
+            detail = next((line.strip() for line in str(err).splitlines() if line.strip()), "unreadable")
+            raise ValueError(f"{str(path)!r} is not a TorchScript policy navrl can load: {detail}") from err
 
 
 class OnnxRunner:

@@ -33,6 +33,7 @@ from navrl.training.loggers import make_logger
 from navrl.training.metrics import batch_metrics
 from navrl.training.plots import plot_training_curves
 from navrl.training.ppo import PPOLearner
+from navrl.training.signals import StopRequest
 
 __all__ = ["EnvFactory", "Trainer", "config_dict"]
 
@@ -122,66 +123,104 @@ class Trainer:
 
     def _collector(self, remaining: int):
         """The collector of the next ``remaining`` iterations (see navrl/training/collectors.py)."""
-        return make_collector(self.cfg, self.policy, remaining, self.iteration)
+        self._collector_in_use = make_collector(self.cfg, self.policy, remaining, self.iteration)
+        return self._collector_in_use
 
     # -- the loop -------------------------------------------------------------------------
     def run(self) -> dict[str, Any]:
-        """Trains until ``cfg.iterations``; returns the final summary (also written to summary.json)."""
+        """Trains until ``cfg.iterations``; returns the final summary (also written to summary.json).
+
+        SIGTERM or SIGINT (a scheduler's preemption, ``docker stop``, Ctrl-C) ends the run after
+        the current iteration: ``checkpoints/last.pt`` is written and the summary says
+        ``interrupted`` (no final evaluation); a second signal stops at once. NaN/inf updates:
+        see PPOLearner (NonFiniteUpdateError leaves the last checkpoint untouched)."""
         cfg = self.cfg
         remaining = cfg.iterations - self.iteration
         logger = make_logger(cfg.logger, self.run_dir, cfg.name, OmegaConf.create(config_dict(cfg)))
         start = time.perf_counter()
+        stop = StopRequest()
+        last = self.run_dir / "checkpoints" / "last.pt"
         if remaining > 0:
             collector = self._collector(remaining)
             bar = tqdm(total=cfg.iterations, initial=self.iteration, desc="training", unit="it")
             try:
-                tick = time.perf_counter()
-                for data in collector:
-                    collected = time.perf_counter()
-                    data = flatten_batch(data).to(self.device)
-                    stats = batch_metrics(data)
-                    stats |= self.learner.compute_advantages(data)
-                    advantaged = time.perf_counter()
-                    stats |= self.learner.update(data, self.generator)
-                    done = time.perf_counter()
-                    self.iteration += 1
-                    self.frames += data.numel()
-                    self.tau.set(self.schedule(self.progress()))
-                    collector.update_policy_weights_()
-                    wall = done - tick
-                    stats |= {
-                        "iteration": self.iteration,
-                        "frames": self.frames,
-                        "frames_per_s": data.numel() / wall,
-                        "time/collect_s": collected - tick,
-                        "time/gae_s": advantaged - collected,
-                        "time/update_s": done - advantaged,
-                        "next_tau": float(self.tau.tau),
-                    }
-                    self.history.append(stats)
-                    if logger is not None and self.iteration % cfg.logger.log_every == 0:
-                        for key, value in stats.items():
-                            logger.log_scalar(key, float(value), step=self.iteration)
-                    bar.update(1)
-                    bar.set_postfix(
-                        fps=f"{stats['frames_per_s']:.0f}",
-                        tau=f"{stats['tau']:.2f}",
-                        success=f"{stats.get('success_rate', float('nan')):.2f}",
-                    )
-                    if self.iteration % cfg.checkpoint_every == 0 or self.iteration >= cfg.iterations:
-                        self.save(self.run_dir / "checkpoints" / "last.pt")
+                with stop.on_signals():
                     tick = time.perf_counter()
-                    if self.iteration >= cfg.iterations:
-                        break
+                    for data in stop.until_requested(collector):
+                        self._iterate(data, tick, logger, bar)
+                        if self.iteration % cfg.checkpoint_every == 0 or self.iteration >= cfg.iterations:
+                            self.save(last)
+                        tick = time.perf_counter()
+                        if self.iteration >= cfg.iterations or stop.requested:
+                            break
             finally:
+                if stop.requested and self.iteration > 0:
+                    # The modules and counters are those of the last whole iteration.
+                    self.save(last)
                 collector.shutdown()
                 bar.close()
+        if stop.requested:
+            summary = self.interrupted_summary(time.perf_counter() - start, stop.signal_name)
+            (self.run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+            return summary
         summary = self.summarize(time.perf_counter() - start)
         self.export_policy(self.run_dir / "policy.pt")
         (self.run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
         if self.history:
             plot_training_curves(self.history, self.run_dir / "curves.png", title=self.cfg.name)
         return summary
+
+    def _iterate(self, data, tick: float, logger, bar) -> None:
+        """One PPO iteration on a collected batch: advantages, update, counters, tau, logs."""
+        cfg = self.cfg
+        collected = time.perf_counter()
+        data = flatten_batch(data).to(self.device)
+        stats = batch_metrics(data)
+        stats |= self.learner.compute_advantages(data)
+        advantaged = time.perf_counter()
+        stats |= self.learner.update(data, self.generator)
+        done = time.perf_counter()
+        self.iteration += 1
+        self.frames += data.numel()
+        self.tau.set(self.schedule(self.progress()))
+        self._collector_in_use.update_policy_weights_()
+        wall = done - tick
+        stats |= {
+            "iteration": self.iteration,
+            "frames": self.frames,
+            "frames_per_s": data.numel() / wall,
+            "time/collect_s": collected - tick,
+            "time/gae_s": advantaged - collected,
+            "time/update_s": done - advantaged,
+            "next_tau": float(self.tau.tau),
+        }
+        if stats["nonfinite_skipped_updates"]:
+            tqdm.write(
+                f"navrl-train: iteration {self.iteration}: skipped {stats['nonfinite_skipped_updates']:.0f} "
+                "minibatch updates with a NaN/inf loss or gradient"
+            )
+        self.history.append(stats)
+        if logger is not None and self.iteration % cfg.logger.log_every == 0:
+            for key, value in stats.items():
+                logger.log_scalar(key, float(value), step=self.iteration)
+        bar.update(1)
+        bar.set_postfix(
+            fps=f"{stats['frames_per_s']:.0f}",
+            tau=f"{stats['tau']:.2f}",
+            success=f"{stats.get('success_rate', float('nan')):.2f}",
+        )
+
+    def interrupted_summary(self, wall_s: float, signal_name: str) -> dict[str, Any]:
+        """What a run stopped by a signal reports: counters, the checkpoint to resume from."""
+        return {
+            "name": self.cfg.name,
+            "interrupted": signal_name,
+            "iterations": self.iteration,
+            "frames": self.frames,
+            "wall_s": wall_s,
+            "final_tau": float(self.tau.tau),
+            "resume": str(self.run_dir / "checkpoints" / "last.pt"),
+        }
 
     def summarize(self, wall_s: float) -> dict[str, Any]:
         """Evaluates the trained navigator against tau=1 adversaries (or its scenario) and

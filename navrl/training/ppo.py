@@ -8,6 +8,7 @@ are normalised per paradigm.
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from dataclasses import dataclass
 
@@ -91,8 +92,17 @@ def _make_learner(
     return GroupLearner(group, actor, critic, loss, gae, optimizer, clip_sets, paradigms)
 
 
+class NonFiniteUpdateError(RuntimeError):
+    """``algo.max_nonfinite_updates`` minibatch steps in a row had a NaN/inf loss or gradient."""
+
+
 class PPOLearner:
-    """Per-group PPO on batches from the Markov game."""
+    """Per-group PPO on batches from the Markov game.
+
+    A minibatch step whose loss or gradient norm is not finite is skipped (no optimiser step, so
+    the weights and Adam's moments stay as they were) and counted in ``nonfinite_skipped``;
+    ``algo.max_nonfinite_updates`` skipped in a row raise NonFiniteUpdateError.
+    """
 
     def __init__(
         self,
@@ -107,6 +117,8 @@ class PPOLearner:
         it then has no loss and no optimiser, and only the adversaries learn."""
         self.cfg = cfg
         self.learners: dict[str, GroupLearner] = {}
+        self.nonfinite_in_a_row: dict[str, int] = defaultdict(int)  # per group
+        self.nonfinite_skipped = 0
         if navigator_actor is not None and navigator_critic is not None:
             nav_params = list(navigator_actor.parameters()) + list(navigator_critic.parameters())
             self.learners["navigator"] = _make_learner(
@@ -208,6 +220,7 @@ class PPOLearner:
         size = min(self.cfg.minibatch_size, n)
         sums: dict[str, float] = defaultdict(float)
         counts: dict[str, int] = defaultdict(int)
+        skipped_before = self.nonfinite_skipped
         for _ in range(self.cfg.epochs):
             order = torch.randperm(n, generator=generator)
             for start in range(0, n - size + 1, size):
@@ -216,7 +229,9 @@ class PPOLearner:
                     for key, value in self._step(self.learners[name], batch).items():
                         sums[key] += value
                         counts[key] += 1
-        return {key: sums[key] / counts[key] for key in sums}
+        stats = {key: sums[key] / counts[key] for key in sums}
+        stats["nonfinite_skipped_updates"] = float(self.nonfinite_skipped - skipped_before)
+        return stats
 
     def _step(self, learner: GroupLearner, batch: TensorDictBase) -> dict[str, float]:
         name = learner.group
@@ -239,10 +254,26 @@ class PPOLearner:
         if total is None:
             return stats
         learner.optimizer.zero_grad(set_to_none=True)
-        total.backward()
-        for suffix, params in learner.clip_sets.items():
-            norm = torch.nn.utils.clip_grad_norm_(params, self.cfg.max_grad_norm or float("inf"))
-            stats[f"{name}{suffix}/grad_norm"] = float(norm)
+        finite = bool(torch.isfinite(total.detach()).all())
+        if finite:
+            total.backward()
+            for suffix, params in learner.clip_sets.items():
+                norm = torch.nn.utils.clip_grad_norm_(params, self.cfg.max_grad_norm or float("inf"))
+                stats[f"{name}{suffix}/grad_norm"] = float(norm)
+                finite = finite and bool(torch.isfinite(norm))
+        if not finite:
+            learner.optimizer.zero_grad(set_to_none=True)
+            self.nonfinite_skipped += 1
+            self.nonfinite_in_a_row[name] += 1
+            if self.nonfinite_in_a_row[name] >= self.cfg.max_nonfinite_updates:
+                raise NonFiniteUpdateError(
+                    f"{self.nonfinite_in_a_row[name]} {name} minibatch updates in a row had a NaN/inf loss "
+                    "or gradient "
+                    f"(algo.max_nonfinite_updates={self.cfg.max_nonfinite_updates}); stopped, the last "
+                    "checkpoint is untouched"
+                )
+            return {key: value for key, value in stats.items() if math.isfinite(value)}
+        self.nonfinite_in_a_row[name] = 0
         learner.optimizer.step()
         return stats
 
