@@ -7,9 +7,13 @@ allowed range. Nothing here imports the rest of navrl.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields, is_dataclass
-from typing import Any
+from typing import Any, TypeVar
+
+T = TypeVar("T")
 
 PARADIGMS = ("chasing", "blocking", "crossing")
 LAYOUTS = ("adversarial", "swap6", "circle", "random")
@@ -17,6 +21,37 @@ LAYOUTS = ("adversarial", "swap6", "circle", "random")
 
 class ConfigError(ValueError):
     """An invalid config value: the message names the key, the value and what is allowed."""
+
+
+def _marker(check: Callable) -> str:
+    return f"_navrl_passed_{check.__name__}"
+
+
+def validated_once(check: Callable[..., T]) -> Callable[..., T]:
+    """Runs a whole-config validator once per config object: the object is marked when it passes
+    and later calls return it at once. A changed copy (``dataclasses.replace``) carries no mark
+    and is checked again; change validated configs through copies, not in place."""
+
+    @functools.wraps(check)
+    def run(cfg, *args, **kwargs):
+        if getattr(cfg, _marker(run), False):
+            return cfg
+        check(cfg, *args, **kwargs)
+        mark_validated(cfg, run)
+        return cfg
+
+    return run
+
+
+def is_validated(cfg: Any, check: Callable) -> bool:
+    """Whether ``cfg`` passed ``check`` (a :func:`validated_once` validator)."""
+    return getattr(cfg, _marker(check), False)
+
+
+def mark_validated(cfg: Any, check: Callable) -> Any:
+    """Marks ``cfg`` as passed by ``check`` (for a config derived from a validated one unchanged)."""
+    object.__setattr__(cfg, _marker(check), True)
+    return cfg
 
 
 @dataclass
@@ -283,8 +318,9 @@ def max_agents(cfg: ScenarioConfig, env: EnvConfig) -> int:
     side = 2 * env.limits.navigator_half_size
     if cfg.layout == "adversarial" and env.aggressiveness.side:
         side = min(side, env.aggressiveness.side[0])
-    cell = max(side + max(cfg.min_spacing, 0.0), 1e-300)
-    return int(min((env.arena.size / cell) ** 2, 2**62))
+    spacing = cfg.min_spacing if math.isfinite(cfg.min_spacing) and cfg.min_spacing > 0 else 0.0
+    count = (env.arena.size / (side + spacing)) ** 2 if side + spacing > 0 else math.inf
+    return int(count) if math.isfinite(count) and count < 2**62 else 2**62
 
 
 def validate_counts(cfg: ScenarioConfig, env: EnvConfig, prefix: str = "scenario") -> None:
@@ -346,6 +382,7 @@ def validate_scenario(cfg: ScenarioConfig, env: EnvConfig, prefix: str = "scenar
             fail("env.arena.size", env.arena.size, ">= 16 + 2*scenario.wall_margin for swap6")
 
 
+@validated_once
 def validate(cfg: GameConfig) -> GameConfig:
     """Validates a whole GameConfig (raises ConfigError); returns it for chaining."""
     validate_env(cfg.env)

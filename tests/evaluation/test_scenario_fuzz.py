@@ -9,7 +9,7 @@ import pytest
 
 from benchmarks.fuzz_inputs import run_scenarios
 from navrl.config import load
-from navrl.config.schema import BoxObstacle, ConfigError
+from navrl.config.schema import BoxObstacle, ConfigError, EnvConfig, validate_scenario
 from navrl.evaluation import load_scenario, preflight, to_eval_config
 from navrl.evaluation.scenarios import check_placement
 
@@ -85,3 +85,10 @@ def test_obstacle_angle_must_be_finite():
     # Before: a NaN obstacle angle passed validation and every scan that saw it read NaN.
     with pytest.raises(ConfigError, match=r"env\.arena\.obstacles\[0\]\.angle"):
         to_eval_config(load("eval.yaml", ["env.arena.obstacles=[{x: 1, y: 1, angle: nan}]"]))
+
+
+def test_nan_min_spacing_loads_then_fails_validation_naming_it(tmp_path):
+    # Before (found by the 10k run): the agent-count bound computed int(NaN) -> ValueError.
+    sc = load_scenario(write(tmp_path, "name: x\nlayout: adversarial\nmin_spacing: .nan\nn_adversaries: 3\n"))
+    with pytest.raises(ConfigError, match=r"scenario\.min_spacing=nan"):
+        validate_scenario(sc.config, EnvConfig())
