@@ -8,7 +8,7 @@ from typing import Any
 
 from hydra.core.config_store import ConfigStore
 
-from navrl.config.schema import SCRIPTED_STRATEGIES, EnvConfig, fail, validate_env
+from navrl.config.schema import SCRIPTED_STRATEGIES, EnvConfig, fail, validate_env, validated_once
 
 # Adversary drivers that need no checkpoint: zero action, chase the protagonist in a straight line,
 # or a scripted strategy with exact positions (navrl/game/scripted.py) at the row's v_max(tau).
@@ -59,6 +59,7 @@ class EvalConfig:
         return max(1, math.ceil(self.time_limit / self.env.dt - 1e-9))
 
 
+@validated_once
 def validate_eval(cfg: EvalConfig) -> EvalConfig:
     """Checks every EvalConfig value (raises ConfigError naming the key and what is allowed)."""
     validate_env(cfg.env)

@@ -2,12 +2,55 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from hydra.core.config_store import ConfigStore
 
 from navrl.config.eval_schema import EvalConfig
-from navrl.config.schema import fail
+from navrl.config.schema import ConfigError, fail, validated_once
+
+# The sensitivity study's vocabulary (navrl/evaluation/sensitivity.py applies the points).
+AGGRESSIVENESS = ("max_speed", "side", "rho2")
+# Swept parameter -> the env.lidar field it sets.
+SENSOR = {"lidar_noise": "noise_std", "beam_dropout": "dropout"}
+SWEEPABLE = (*AGGRESSIVENESS, "tau", *SENSOR, "n_adversaries")
+# Allowed values per parameter: (low, high, low is open, integers only).
+_RANGES = {
+    "max_speed": (0.0, math.inf, False, False),
+    "side": (0.0, math.inf, True, False),
+    "rho2": (0.0, math.inf, True, False),
+    "tau": (0.0, 1.0, False, False),
+    "lidar_noise": (0.0, math.inf, False, False),
+    "beam_dropout": (0.0, 1.0, False, False),
+    "n_adversaries": (1.0, math.inf, False, True),
+}
+
+
+def check_sweep(sweep: dict[str, list[float]]) -> None:
+    """Raises ConfigError unless ``sweep`` maps known parameters to non-empty lists of allowed values."""
+    if not sweep:
+        raise ConfigError(f"sweep: got {sweep!r}; expected a mapping of {list(SWEEPABLE)} to value lists")
+    for name, values in sweep.items():
+        if name not in SWEEPABLE:
+            raise ConfigError(f"sweep.{name}: unknown parameter; allowed: {list(SWEEPABLE)}")
+        if not values:
+            raise ConfigError(f"sweep.{name}: got {values!r}; expected a non-empty list of numbers")
+        low, high, open_low, integer = _RANGES[name]
+        ok = all(
+            math.isfinite(v)
+            and (v > low if open_low else v >= low)
+            and v <= high
+            and (not integer or v == int(v))
+            for v in values
+        )
+        if not ok:
+            kind = "integers in " if integer else ""
+            bracket = "(" if open_low else "["
+            raise ConfigError(
+                f"sweep.{name}: got {values!r}; allowed {kind}range {bracket}{low:g}, {high:g}]"
+            )
+
 
 STUDY_KINDS = ("sensitivity", "ablation", "best_response", "robust")
 
@@ -177,6 +220,7 @@ class StudyConfig(EvalConfig):
         return {p: self.sweep[p] for p in self.parameters}
 
 
+@validated_once
 def validate_study(cfg: StudyConfig) -> StudyConfig:
     """Checks the study's own keys (the evaluation keys are checked by validate_eval)."""
     from pathlib import Path
@@ -186,8 +230,6 @@ def validate_study(cfg: StudyConfig) -> StudyConfig:
     if cfg.kind not in STUDY_KINDS:
         fail("kind", cfg.kind, f"one of {list(STUDY_KINDS)}")
     if cfg.kind == "sensitivity":
-        from navrl.evaluation.sensitivity import check_sweep
-
         missing = [p for p in cfg.parameters if p not in cfg.sweep]
         if not cfg.parameters or missing:
             fail("parameters", cfg.parameters, f"a non-empty list of keys of sweep {sorted(cfg.sweep)}")

@@ -12,7 +12,10 @@ from navrl.config.schema import (
     GameConfig,
     ScenarioConfig,
     fail,
+    is_validated,
+    mark_validated,
     validate,
+    validated_once,
 )
 
 SCHEDULE_UNITS = ("iterations", "frames")
@@ -144,14 +147,15 @@ class TrainConfig:
         return self.iterations * self.frames_per_iteration
 
     def game(self) -> GameConfig:
-        """The GameConfig of one worker's env."""
-        return GameConfig(
+        """The GameConfig of one worker's env (already validated when this config is)."""
+        game = GameConfig(
             env=self.env,
             scenario=self.scenario,
             num_envs=self.collector.envs_per_worker,
             device=resolve_device(self.collector.device),
             seed=self.seed,
         )
+        return mark_validated(game, validate) if is_validated(self, validate_train) else game
 
 
 def validate_devices(cfg: TrainConfig) -> None:
@@ -211,6 +215,7 @@ def validate_collector(cfg: TrainConfig) -> None:
         fail("collector.slurm.partition", sl.partition, "a non-empty SLURM partition name")
 
 
+@validated_once
 def validate_train(cfg: TrainConfig) -> TrainConfig:
     """Validates every group of a TrainConfig (raises ConfigError naming the key)."""
     validate_devices(cfg)

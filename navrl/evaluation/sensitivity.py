@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 from pathlib import Path
 from typing import Any
 
@@ -20,52 +19,13 @@ from tqdm import tqdm
 
 from navrl.config.eval_schema import EvalConfig, validate_eval
 from navrl.config.schema import ConfigError
+from navrl.config.study_schema import SENSOR, check_sweep
 from navrl.evaluation.report import evaluated_record, json_safe
 from navrl.evaluation.runner import cell_game_config, run_cell
 from navrl.evaluation.scenarios import EvalScenario
 from navrl.evaluation.suite import preflight
 from navrl.game import NavigationGame
 from navrl.sim.layouts import LayoutError
-
-AGGRESSIVENESS = ("max_speed", "side", "rho2")
-# Swept parameter -> the env.lidar field it sets.
-SENSOR = {"lidar_noise": "noise_std", "beam_dropout": "dropout"}
-SWEEPABLE = (*AGGRESSIVENESS, "tau", *SENSOR, "n_adversaries")
-# Allowed values per parameter: (low, high, low is open, integers only).
-_RANGES = {
-    "max_speed": (0.0, math.inf, False, False),
-    "side": (0.0, math.inf, True, False),
-    "rho2": (0.0, math.inf, True, False),
-    "tau": (0.0, 1.0, False, False),
-    "lidar_noise": (0.0, math.inf, False, False),
-    "beam_dropout": (0.0, 1.0, False, False),
-    "n_adversaries": (1.0, math.inf, False, True),
-}
-
-
-def check_sweep(sweep: dict[str, list[float]]) -> None:
-    """Raises ConfigError unless ``sweep`` maps known parameters to non-empty lists of allowed values."""
-    if not sweep:
-        raise ConfigError(f"sweep: got {sweep!r}; expected a mapping of {list(SWEEPABLE)} to value lists")
-    for name, values in sweep.items():
-        if name not in SWEEPABLE:
-            raise ConfigError(f"sweep.{name}: unknown parameter; allowed: {list(SWEEPABLE)}")
-        if not values:
-            raise ConfigError(f"sweep.{name}: got {values!r}; expected a non-empty list of numbers")
-        low, high, open_low, integer = _RANGES[name]
-        ok = all(
-            math.isfinite(v)
-            and (v > low if open_low else v >= low)
-            and v <= high
-            and (not integer or v == int(v))
-            for v in values
-        )
-        if not ok:
-            kind = "integers in " if integer else ""
-            bracket = "(" if open_low else "["
-            raise ConfigError(
-                f"sweep.{name}: got {values!r}; allowed {kind}range {bracket}{low:g}, {high:g}]"
-            )
 
 
 def at_point(cfg: EvalConfig, parameter: str, value: float) -> EvalConfig:

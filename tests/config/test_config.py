@@ -71,3 +71,36 @@ def test_obstacles_from_config_are_seen_by_lidar_and_block_spawns():
 def test_obstacle_outside_arena_rejected():
     with pytest.raises(ConfigError, match=r"env.arena.obstacles\[0\].x=30.0"):
         navrl.config.apply_overrides(GameConfig(), {"obstacles": [{"x": 30.0}]})
+
+
+def test_a_loaded_config_is_validated_once_and_a_changed_copy_again(monkeypatch):
+    import dataclasses
+
+    import navrl.config.train_schema as train_schema
+    from navrl.config import to_train_config
+
+    cfg = to_train_config(load("train.yaml", ["env.compile=false"]))
+    calls = []
+    monkeypatch.setattr(train_schema, "validate_devices", lambda c: calls.append(c))
+    assert train_schema.validate_train(cfg) is cfg and calls == []  # passed at load: not re-run
+    game = cfg.game()
+    assert train_schema.is_validated(game, train_schema.validate)  # derived unchanged: no re-check
+    with pytest.raises(ConfigError, match="iterations"):
+        train_schema.validate_train(dataclasses.replace(cfg, iterations=0))
+    assert len(calls) == 1
+
+
+def test_the_config_layer_imports_nothing_above_it():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, navrl.config, navrl.config.study_schema as s, navrl.config.eval_schema, "
+        "navrl.config.deploy_schema;"
+        "s.check_sweep({'tau': [0.0, 1.0]});"
+        "above = sorted(m for m in sys.modules if m.startswith('navrl.') and not m.startswith("
+        "('navrl.config', 'navrl.curriculum')));"
+        "print(above); assert not above"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stdout + out.stderr[-2000:]

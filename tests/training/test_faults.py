@@ -185,7 +185,7 @@ main()
 def test_sigkill_at_random_moments_then_resume_completes(tmp_path):
     """5 kills at random moments plus one in the middle of a checkpoint write; each run resumes
     from whatever checkpoint survived and ends with an uninterrupted run's counters."""
-    total, env = 8, dict(os.environ, WANDB_MODE="offline")
+    total, env = 12, dict(os.environ, WANDB_MODE="offline")
     overrides = (f"iterations={total}", "checkpoint_every=1", "eval_episodes=0")
     rng = random.Random(14)
     outcomes = []
@@ -194,8 +194,10 @@ def test_sigkill_at_random_moments_then_resume_completes(tmp_path):
         last = run_dir / "checkpoints" / "last.pt"
         if trial < 5:
             proc, lines = _start(_train_cmd(run_dir, *overrides))
-            _wait_for_iteration(lines, 1, total)
-            time.sleep(rng.uniform(0.0, 6.0))
+            # A random iteration, then a random moment inside the next one (collection, update
+            # or the checkpoint write that ends it).
+            _wait_for_iteration(lines, rng.randint(1, total - 2), total)
+            time.sleep(rng.uniform(0.0, 0.5))
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait(timeout=30)
         else:
@@ -216,4 +218,5 @@ def test_sigkill_at_random_moments_then_resume_completes(tmp_path):
         final = load_checkpoint(run_dir / "resumed" / "checkpoints" / "last.pt")
         assert (final["iteration"], final["frames"]) == (total, total * FRAMES_PER_ITERATION)
         outcomes.append(survived)
-    assert len(outcomes) == 6
+    print("iterations that survived each kill:", outcomes)
+    assert all(0 <= it < total for it in outcomes), outcomes
