@@ -15,6 +15,7 @@ from omegaconf import DictConfig
 import navrl.config.eval_schema  # noqa: F401  (registers eval_schema in Hydra's ConfigStore)
 from navrl.config import CONF_DIR
 from navrl.config.schema import ConfigError
+from navrl.sim.layouts import LayoutError
 from navrl.training.checkpoint import CheckpointError
 
 
@@ -27,7 +28,7 @@ def main(cfg: DictConfig) -> float:
     run_dir = HydraConfig.get().runtime.output_dir
     try:
         records = run_evaluation(to_eval_config(cfg), run_dir)
-    except (ConfigError, CheckpointError) as err:
+    except (ConfigError, CheckpointError, LayoutError) as err:
         print(f"navrl-eval: {err}", file=sys.stderr)
         sys.exit(2)
     print("\n" + markdown_table(records))

@@ -11,6 +11,7 @@ from omegaconf import DictConfig, OmegaConf
 import navrl.config.study_schema  # noqa: F401  (registers study_schema in Hydra's ConfigStore)
 from navrl.config import CONF_DIR
 from navrl.config.schema import ConfigError
+from navrl.sim.layouts import LayoutError
 from navrl.training.checkpoint import CheckpointError
 
 
@@ -38,7 +39,7 @@ def _main(cfg: DictConfig) -> None:
         )
         study = validate_study(OmegaConf.to_object(merged))
         summary = run_study(study, run_dir)
-    except (ConfigError, CheckpointError) as err:
+    except (ConfigError, CheckpointError, LayoutError) as err:
         print(f"navrl-study: {err}", file=sys.stderr)
         sys.exit(2)
     print(f"\n{summary}\n\nresults and figures in {run_dir}")

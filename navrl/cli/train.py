@@ -16,6 +16,7 @@ from navrl.config.schema import ConfigError
 @hydra.main(config_path=str(CONF_DIR), config_name="train", version_base=None)
 def main(cfg: DictConfig) -> float:
     """Builds the trainer from the composed config, trains, prints a summary; returns success."""
+    from navrl.sim.layouts import LayoutError
     from navrl.training import Trainer
     from navrl.training.checkpoint import CheckpointError
     from navrl.training.ppo import NonFiniteUpdateError
@@ -23,7 +24,7 @@ def main(cfg: DictConfig) -> float:
     run_dir = HydraConfig.get().runtime.output_dir
     try:
         summary = Trainer(to_train_config(cfg), run_dir).run()
-    except (ConfigError, CheckpointError) as err:
+    except (ConfigError, CheckpointError, LayoutError) as err:
         print(f"navrl-train: {err}", file=sys.stderr)
         sys.exit(2)
     except NonFiniteUpdateError as err:
@@ -42,6 +43,9 @@ def main(cfg: DictConfig) -> float:
         f"{summary['frames']:,} frames in {summary['wall_s']:.0f} s "
         f"({summary['mean_frames_per_s']:,.0f} frames/s)"
     )
+    if ev is None:  # eval_episodes=0: no final evaluation
+        print(f"run dir: {run_dir}\n{json.dumps({'final_tau': summary['final_tau']})}")
+        return float("nan")
     print(f"{'success':<10} {'vs tau=0':>9} {'vs tau=1':>9}")
     for key in ev:
         if key.endswith("success_rate"):
