@@ -11,8 +11,9 @@
 #   NAVRL_IMAGE=navrl.sif NAVRL_ENGINE=apptainer sbatch slurm/train.sbatch   # Apptainer
 #
 # Before training it records into the run dir: the git commit (git_commit.txt, plus git_status.txt
-# and git_diff.patch for uncommitted changes) and the resolved config (resolved_config.yaml).
-# NAVRL_DRY_RUN=1 writes only those records and prints the training command.
+# and git_diff.patch for uncommitted changes) and the resolved config (resolved_config.yaml); a
+# requeued start adds its own (git_commit.restart1.txt, ...). NAVRL_DRY_RUN=1 writes only those
+# records and prints the training command.
 #
 # Preemption and time limits: SLURM sends USR1 to this script 5 minutes before the time limit
 # (--signal=B:USR1@300; `scancel --batch --signal=USR1 JOB` does the same by hand). The script
@@ -83,11 +84,14 @@ else
   TRAIN=("$PY" -m navrl.cli.train)
 fi
 
-git rev-parse HEAD >"$RUN_DIR/git_commit.txt"
-git status --porcelain >"$RUN_DIR/git_status.txt"
-git diff HEAD >"$RUN_DIR/git_diff.patch"
-"${TRAIN[@]}" "${ARGS[@]}" --cfg job --resolve >"$RUN_DIR/resolved_config.yaml"
-echo "navrl: commit $(cat "$RUN_DIR/git_commit.txt"), run dir $RUN_DIR, $WORKERS collector ranks," \
+# A requeued start runs the checkout as it is then: its records go beside the first start's.
+REC=""
+((${SLURM_RESTART_COUNT:-0} > 0)) && REC=".restart$SLURM_RESTART_COUNT"
+git rev-parse HEAD >"$RUN_DIR/git_commit$REC.txt"
+git status --porcelain >"$RUN_DIR/git_status$REC.txt"
+git diff HEAD >"$RUN_DIR/git_diff$REC.patch"
+"${TRAIN[@]}" "${ARGS[@]}" --cfg job --resolve >"$RUN_DIR/resolved_config$REC.yaml"
+echo "navrl: commit $(cat "$RUN_DIR/git_commit$REC.txt"), run dir $RUN_DIR, $WORKERS collector ranks," \
   "restart ${SLURM_RESTART_COUNT:-0}"
 
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
@@ -97,7 +101,12 @@ if [[ "${NAVRL_DRY_RUN:-0}" == 1 ]]; then
 fi
 
 REQUEUE=0
-on_usr1() { REQUEUE=1; echo "navrl: USR1, checkpointing before requeue"; kill -TERM "$CHILD" 2>/dev/null || true; }
+# TERM to the training itself: srun would take its own TERM as a cancel and kill the step.
+# `scancel --signal` without --batch/--full reaches the job's steps only, not this script.
+stop_training() {
+  if [[ -n ${SLURM_JOB_ID:-} ]]; then scancel --signal=TERM "$SLURM_JOB_ID"; else kill -TERM "$CHILD"; fi 2>/dev/null || true
+}
+on_usr1() { REQUEUE=1; echo "navrl: USR1, checkpointing before requeue"; stop_training; }
 # scancel and preemption send TERM to the job's steps themselves: only wait for them here.
 on_term() { echo "navrl: TERM, waiting for the checkpoint"; }
 trap on_usr1 USR1

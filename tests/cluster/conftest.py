@@ -109,19 +109,22 @@ SMALL_JOB = ["--gpus-per-node=0", "--mem=3G", "--time=20"]
 
 
 def podman_env() -> dict[str, str]:
-    """Podman's environment: runc where crun cannot run (cgroup v1 hybrid hosts, as here)."""
+    """Podman's environment: docker/podman-local.conf on restricted hosts like the development VM."""
     env = dict(os.environ)
-    conf = ROOT / "docker" / "podman-runc.conf"
-    if "CONTAINERS_CONF" not in env and _crun_fails():
-        env["CONTAINERS_CONF"] = str(conf)
+    if "CONTAINERS_CONF" not in env and _restricted_host():
+        env["CONTAINERS_CONF"] = str(ROOT / "docker" / "podman-local.conf")
     return env
 
 
-def _crun_fails() -> bool:
-    out = subprocess.run(
+def _restricted_host() -> bool:
+    """crun on a cgroup v1/v2 hybrid host, or hard rlimits below podman's defaults."""
+    import resource
+
+    info = subprocess.run(
         ["podman", "info", "--format", "{{.Host.OCIRuntime.Name}}"], capture_output=True, text=True
     )
-    return out.stdout.strip() == "crun" and Path("/sys/fs/cgroup/unified").exists()
+    hybrid = info.stdout.strip() == "crun" and Path("/sys/fs/cgroup/unified").exists()
+    return hybrid or resource.getrlimit(resource.RLIMIT_NOFILE)[1] < 1048576
 
 
 IMAGE = os.environ.get("NAVRL_TEST_IMAGE", "localhost/navrl:cpu")

@@ -32,8 +32,10 @@ def test_sbatch_template_distributed_run(slurm, tmp_path):
     assert state == "COMPLETED", f"job {job} {state}:\n{log.read_text()[-3000:]}"
     payload = _checkpoint(run_dir / "checkpoints" / "last.pt")
     assert payload["iteration"] == 2 and payload["frames"] > 0
-    head = run(["git", "rev-parse", "HEAD"], cwd=ROOT).stdout
-    assert (run_dir / "git_commit.txt").read_text() == head
+    # The checkout may have moved on while the job ran: the recorded commit is HEAD or before it.
+    commit = (run_dir / "git_commit.txt").read_text().strip()
+    assert len(commit) == 40
+    run(["git", "merge-base", "--is-ancestor", commit, "HEAD"], cwd=ROOT)
     cfg = OmegaConf.load(run_dir / "resolved_config.yaml")
     assert (cfg.name, cfg.iterations, cfg.collector.kind, cfg.collector.workers) == (
         "quick",
@@ -55,11 +57,11 @@ def test_hydra_sweep_through_slurm_launcher(slurm, tmp_path):
         "hydra.launcher.mem_gb=1", "hydra.launcher.timeout_min=20",
     ]  # fmt: skip
     run(cmd, timeout=900, cwd=ROOT, env=slurm.env())
-    runs = sorted(p for p in sweep.iterdir() if p.is_dir() and (p / ".hydra").is_dir())
-    assert [p.name for p in runs] == ["0", "1"], list(sweep.iterdir())
-    for seed, run_dir in enumerate(runs):
+    runs = [p for p in sweep.iterdir() if (p / ".hydra").is_dir()]
+    seeds = {OmegaConf.load(p / ".hydra" / "config.yaml").seed: p for p in runs}
+    assert sorted(seeds) == [0, 1] and len(runs) == 2, list(sweep.iterdir())
+    for run_dir in runs:
         assert _checkpoint(run_dir / "checkpoints" / "last.pt")["iteration"] == 1
-        assert OmegaConf.load(run_dir / ".hydra" / "config.yaml").seed == seed
         assert json.loads((run_dir / "summary.json").read_text())["iterations"] == 1
         assert (run_dir / "policy.pt").is_file()
     # Each run was its own SLURM job: submitit kept one folder per job id, with its result.
@@ -111,8 +113,10 @@ def test_preempted_job_requeues_and_resumes(slurm, tmp_path):
             reference["frames"],
         )
     )
-    cfg = OmegaConf.load(runs["preempted"] / "resolved_config.yaml")
+    assert OmegaConf.load(runs["preempted"] / "resolved_config.yaml").resume is None
+    cfg = OmegaConf.load(runs["preempted"] / "resolved_config.restart1.yaml")
     assert cfg.resume == str(last), "the requeued job did not resume from the checkpoint"
+    assert (runs["preempted"] / "git_commit.restart1.txt").is_file()
     assert json.loads((runs["preempted"] / "summary.json").read_text())["iterations"] == iterations
 
 
@@ -139,12 +143,15 @@ def test_ablation_script_on_the_cluster(slurm, tmp_path):
     )
     overrides = ["iterations=1", *TINY, "hydra.launcher.cpus_per_task=1", "hydra.launcher.mem_gb=1"]
     out = run(["bash", "slurm/ablation.sh", *overrides], timeout=1200, cwd=ROOT, env=env)
-    runs = sorted(p for p in sweep.iterdir() if (p / ".hydra").is_dir())
-    assert len(runs) == 2, out.stdout[-2000:]
+    study = sweep / "study"
+    runs = [p for p in sweep.iterdir() if (p / ".hydra").is_dir() and p != study]
+    rows = {
+        o for p in runs for o in OmegaConf.load(p / ".hydra" / "overrides.yaml") if o.startswith("ablation=")
+    }
+    assert rows == {"ablation=reference", "ablation=no_adversaries"}, out.stdout[-2000:]
     for run_dir in runs:
         assert _checkpoint(run_dir / "checkpoints" / "last.pt")["iteration"] == 1
         assert (run_dir / "policy.pt").is_file()
-    study = sweep / "study"
     assert (study / "ablation.md").is_file(), f"no study results in {study}: {out.stdout[-2000:]}"
     text = (study / "ablation.json").read_text()
     assert "reference" in text and "no_adversaries" in text
