@@ -12,7 +12,7 @@ from navrl.config.schema import SCRIPTED_STRATEGIES, EnvConfig, fail, validate_e
 
 # Adversary drivers that need no checkpoint: zero action, chase the protagonist in a straight line,
 # or a scripted strategy with exact positions (navrl/game/scripted.py) at the row's v_max(tau).
-SCRIPTED_ADVERSARIES = ("still", "straight", *SCRIPTED_STRATEGIES)
+SCRIPTED_ADVERSARIES = ("straight", *SCRIPTED_STRATEGIES)  # "still" is one of the strategies
 
 
 @dataclass

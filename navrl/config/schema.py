@@ -132,7 +132,10 @@ class RewardConfig:
 ADVERSARY_CRASH_RULES = ("remove", "end_row")
 # Hand-written adversary strategies (navrl/game/scripted.py); a row's ("state", "opponent") code is
 # 0 for the learned adversaries and 1 + the strategy's index here for a scripted one.
-SCRIPTED_STRATEGIES = ("pursuit", "lead", "blocker")
+SCRIPTED_STRATEGIES = ("pursuit", "lead", "blocker", "still")
+# What training rows draw from by default (``still``, people standing in the way, is opt-in so that
+# experiment=robust reproduces the shipped navrl_robust).
+DEFAULT_TRAINING_STRATEGIES = ("pursuit", "lead", "blocker")
 
 
 @dataclass
@@ -146,7 +149,7 @@ class OpponentConfig:
     """
 
     scripted_fraction: float = 0.0
-    strategies: list[str] = field(default_factory=lambda: list(SCRIPTED_STRATEGIES))
+    strategies: list[str] = field(default_factory=lambda: list(DEFAULT_TRAINING_STRATEGIES))
     tau_rehearsal: float = 0.0
     # Training rows: scripted speed = v_max(tau) * speed_scale, drawn per row (evaluation: 1).
     speed_scale: list[float] = field(default_factory=lambda: [0.6, 1.0])

@@ -140,7 +140,10 @@ class ScriptedAdversary(TensorDictModuleBase):
             at_post = (to_post < oc.post_tolerance)[..., None]
             return steer_towards(adv, torch.where(at_post, robot, target), block_speed, omega_max)
 
-        by_name = {"pursuit": pursuit, "lead": lead, "blocker": blocker}
+        def still() -> Tensor:  # a person standing in the way
+            return adv.new_zeros(*adv.shape[:-1], 2)
+
+        by_name = {"pursuit": pursuit, "lead": lead, "blocker": blocker, "still": still}
         return torch.stack([by_name[s]() for s in strategies], dim=-2)
 
     def forward(self, td: TensorDictBase) -> TensorDictBase:

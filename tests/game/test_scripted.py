@@ -194,3 +194,19 @@ def test_scripted_rows_leave_the_adversary_loss():
     PPOLearner.mark_valid(data, ADV)
     valid = data[ADV, "valid"].squeeze(-1)  # [rows, time, M]
     assert valid[[0, 2]].all() and not valid[[1, 3]].any()
+
+
+def test_still_opponents_stand_where_they_were_placed():
+    env = NavigationGame(_game(scripted_fraction=1.0, strategies=["still"]))
+    td = env.reset()
+    start = td["state", "pose"][:, 1:, :2].clone()
+    assert td["state", "opponent"].eq(1 + SCRIPTED_STRATEGIES.index("still")).all()
+    mix = OpponentMix(env.cfg.env)
+    for _ in range(5):
+        want = torch.full((*td["state", "pose"].shape[:-2], start.shape[-2], 2), 0.9)  # a learned actor's
+        td.set((ADV, "action"), want)
+        td.set(("navigator", "action"), torch.zeros(*want.shape[:-2], 1, 2))
+        td = env.step(mix(td))["next"]
+    moved = (td["state", "pose"][:, 1:, :2] - start).norm(dim=-1)
+    active = td["state", "active"][:, 1:]
+    assert moved[active].max() < 1e-6  # every scripted row overrode the learned command with (0, 0)
