@@ -13,7 +13,8 @@ from omegaconf import OmegaConf
 
 from tests.cluster.conftest import ROOT, SMALL_JOB, TINY, run
 
-pytestmark = pytest.mark.cluster
+# Jobs and image runs take minutes on 2 busy cores: beyond the suite's 600 s per test.
+pytestmark = [pytest.mark.cluster, pytest.mark.timeout(1800)]
 
 
 def _checkpoint(path):
@@ -64,9 +65,12 @@ def test_hydra_sweep_through_slurm_launcher(slurm, tmp_path):
         assert _checkpoint(run_dir / "checkpoints" / "last.pt")["iteration"] == 1
         assert json.loads((run_dir / "summary.json").read_text())["iterations"] == 1
         assert (run_dir / "policy.pt").is_file()
-    # Each run was its own SLURM job: submitit kept one folder per job id, with its result.
-    jobs = [p for p in (sweep / ".submitit").iterdir() if p.is_dir()]
-    assert len(jobs) == 2 and all(list(p.glob("*_result.pkl")) for p in jobs)
+    # Each run was its own SLURM job (a task of one job array): submitit's folder per task holds
+    # the result it collected.
+    tasks = sorted(
+        p.name.split("_")[1] for p in (sweep / ".submitit").glob("*_*") if list(p.glob("*_result.pkl"))
+    )
+    assert tasks == ["0", "1"], list((sweep / ".submitit").iterdir())
 
 
 def test_preempted_job_requeues_and_resumes(slurm, tmp_path):
