@@ -92,6 +92,8 @@ class LidarConfig:
     policy trained without them still reads the same layout): every beam gets N(0, noise_std^2)
     range noise (m), and independently with probability ``dropout`` reads "no return", which is
     ``max_range`` (what navrl/deploy/preprocess.py maps a real LaserScan's inf/NaN/0 to).
+    ``cull``: cast each beam only against the boxes within range and angle of it (the same readings
+    as testing every beam against every box, at a cost that grows with what can be hit).
     """
 
     n_beams: int = 360
@@ -99,6 +101,7 @@ class LidarConfig:
     n_frames: int = 3
     noise_std: float = 0.0
     dropout: float = 0.0
+    cull: bool = True
 
 
 # LidarConfig fields that model the sensor's imperfections, not the layout a policy reads.
@@ -282,6 +285,8 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
     _check_range(f"{prefix}.lidar.max_range", cfg.lidar.max_range, 0.0, low_open=True)
     _check_range(f"{prefix}.lidar.noise_std", cfg.lidar.noise_std, 0.0)
     _check_range(f"{prefix}.lidar.dropout", cfg.lidar.dropout, 0.0, 1.0)
+    if not isinstance(cfg.lidar.cull, bool):
+        fail(f"{prefix}.lidar.cull", cfg.lidar.cull, "true or false")
     if cfg.adversary_neighbors is not None and cfg.adversary_neighbors < 0:
         fail(f"{prefix}.adversary_neighbors", cfg.adversary_neighbors, "null or an integer >= 0")
     agg = cfg.aggressiveness

@@ -100,8 +100,9 @@ def _load(name: str) -> dict[str, nn.Module]:
 
 
 def _layout(lidar: LidarConfig) -> LidarConfig:
-    """The LIDAR settings that shape what a policy reads (beams, range, frames), noise zeroed."""
-    return dataclasses.replace(lidar, **{key: 0.0 for key in LIDAR_NOISE_KEYS})
+    """The LIDAR settings that shape what a policy reads (beams, range, frames), noise zeroed and
+    the cull left out (both ray casters read the same)."""
+    return dataclasses.replace(lidar, cull=True, **{key: 0.0 for key in LIDAR_NOISE_KEYS})
 
 
 def check_sensors(name: str, env: EnvConfig) -> None:

@@ -149,6 +149,7 @@ class NavigationGame(EnvBase):
             device=device,
             noise_std=ec.lidar.noise_std,
             dropout=ec.lidar.dropout,
+            cull=ec.lidar.cull,
         )
         self.dynamics = GameDynamics(ec, self.world, self.n_navigators, self.n_adversaries)
         # The whole step (physics, LIDAR, rewards) compiles into a few fused kernels. Shapes are

@@ -4,6 +4,12 @@ Beam ``r`` of a sensor at pose (x, y, theta) points along ``theta + beam_angles[
 the distance (m) to the nearest surface hit, clipped to ``max_range``; a sensor inside a box reads 0.
 :func:`corrupt_ranges` is the sensor's noise model (range noise, dropped beams), applied to the
 unclipped distances before that clip.
+
+:func:`lidar_scan` tests every beam against every box (dense). With ``cull=True`` it tests, for each
+(sensor, box) pair within range, only the beams inside the box's angular interval, and scatters
+those hits into the scan with a min: the cost then grows with the boxes in range and the angles they
+cover, not with boxes x beams. Both paths run the same slab arithmetic on the beams they test, and
+the cull keeps every beam that can hit, so they agree bit for bit in eager mode.
 """
 
 from __future__ import annotations
@@ -17,6 +23,16 @@ from torch import Tensor
 # a beam drifts by < 4 micrometres, and the slab test becomes exact and symmetric for it (a beam
 # running along a face hits it from either side, as touching counts in the collision test).
 _PARALLEL = 1e-6
+
+# The cull widens each box by this (m) before taking its angular interval and range, and a sensor
+# within it of a box tests all beams against that box: the slab test's tolerances (_PARALLEL,
+# rounding of the box-frame origin, ~1e-5 m in float32 at 15 m) then stay far inside the interval.
+_CULL_INFLATE = 1e-2
+# Beams added on each side of a pair's interval, for the rounding of the interval's end angles.
+_CULL_MARGIN = 1
+# Narrowest beam window of the cull; windows double up to all beams, so a pair tests at most twice
+# the beams its interval covers (one window width per pair keeps the work rectangular).
+_CULL_MIN_WINDOW = 8
 
 
 def beam_angles(n_beams: int, dtype=torch.float32, device=None) -> Tensor:
@@ -88,31 +104,138 @@ def lidar_scan(
     arena_half: float,
     max_range: float,
     box_visible: Tensor | None = None,
+    cull: bool = False,
 ) -> Tensor:
     """LIDAR readings ``[*B, K, R]`` (m) of sensors at poses ``[*B, K, 3]``.
 
     Each sensor k sees its own set of boxes: centres ``[*B, K, J, 2]``, headings ``[*B, K, J]``,
     half extents ``[*B, K, J, 2]`` (J may be 0), except those with ``box_visible [*B, K, J]`` False;
-    the arena walls are always seen.
+    the arena walls are always seen. ``cull``: test only the beams that can hit each box in range
+    (same readings; needs the evenly spaced beams of :func:`beam_angles`).
     """
+    if cull:
+        walls = _culled_walls(pose, beam_cos, beam_sin, arena_half, max_range)
+        if box_center.shape[-2] > 0:
+            walls = _culled_boxes(
+                walls, pose, box_center, box_angle, box_half, beam_cos, beam_sin, max_range, box_visible
+            )
+        return walls.clamp_max(max_range)
     walls = arena_exit_distance(pose, beam_cos, beam_sin, arena_half)
     if box_center.shape[-2] > 0:
-        rel = pose[..., None, :2] - box_center  # sensor relative to box centre, world frame
-        c, s = torch.cos(box_angle), torch.sin(box_angle)
-        origin = torch.stack((c * rel[..., 0] + s * rel[..., 1], -s * rel[..., 0] + c * rel[..., 1]), dim=-1)
-        dtheta = pose[..., None, 2] - box_angle
-        boxes = ray_box_distance(
-            origin,
-            torch.cos(dtheta)[..., None],
-            torch.sin(dtheta)[..., None],
-            box_half,
-            beam_cos,
-            beam_sin,
-        )
+        origin, rel_cos, rel_sin = _box_frame(pose[..., None, :2], pose[..., None, 2], box_center, box_angle)
+        boxes = ray_box_distance(origin, rel_cos, rel_sin, box_half, beam_cos, beam_sin)
         if box_visible is not None:
             boxes = boxes.masked_fill(~box_visible[..., None], math.inf)
         walls = torch.minimum(walls, boxes.amin(dim=-2))
     return walls.clamp_max(max_range)
+
+
+def _box_frame(xy: Tensor, theta: Tensor, center: Tensor, angle: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+    """Sensor position in each box's frame ``[..., 2]`` and cos/sin of (sensor - box heading) ``[..., 1]``.
+
+    One function for both LIDAR paths, so that they compute the very same numbers."""
+    rel = xy - center  # sensor relative to box centre, world frame
+    c, s = torch.cos(angle), torch.sin(angle)
+    origin = torch.stack((c * rel[..., 0] + s * rel[..., 1], -s * rel[..., 0] + c * rel[..., 1]), dim=-1)
+    dtheta = theta - angle
+    return origin, torch.cos(dtheta)[..., None], torch.sin(dtheta)[..., None]
+
+
+# Its shapes depend on the data (how many pairs are in range): under torch.compile it runs eagerly
+# between compiled graphs rather than recompiling for every new count.
+@torch.compiler.disable
+def _culled_walls(
+    pose: Tensor, beam_cos: Tensor, beam_sin: Tensor, arena_half: float, max_range: float
+) -> Tensor:
+    """:func:`arena_exit_distance` ``[*B, K, R]`` for sensors within ``max_range`` of a wall, inf
+    for the others (their walls are out of range on every beam, so the clip reads the same)."""
+    gap = arena_half - pose[..., :2].abs().amax(-1)  # distance to the nearest wall line, m
+    near = (gap <= max_range + _CULL_INFLATE).reshape(-1).nonzero().squeeze(-1)
+    flat = pose.reshape(-1, 3)[near]
+    walls = pose.new_full((pose[..., 0].numel(), beam_cos.shape[0]), math.inf)
+    walls[near] = arena_exit_distance(flat, beam_cos, beam_sin, arena_half)
+    return walls.reshape(*pose.shape[:-1], beam_cos.shape[0])
+
+
+def cull_windows(n_beams: int) -> list[int]:
+    """Beam-window widths of the cull: doubling from ``_CULL_MIN_WINDOW``, the last one ``n_beams``."""
+    widths, w = [], _CULL_MIN_WINDOW
+    while w < n_beams:
+        widths.append(w)
+        w *= 2
+    return [*widths, n_beams]
+
+
+def beam_interval(
+    origin: Tensor, rel_cos: Tensor, rel_sin: Tensor, half: Tensor, n_beams: int
+) -> tuple[Tensor, Tensor]:
+    """First beam (long, in [0, R)) and beam count (long) that cover box j seen from a sensor.
+
+    origin ``[P, 2]`` (sensor in the box frame, m), rel_cos/rel_sin ``[P, 1]`` (sensor heading - box
+    heading), half ``[P, 2]`` (m). A sensor within ``_CULL_INFLATE`` of the box gets count ``R``.
+    """
+    h = half + _CULL_INFLATE
+    sign = origin.new_tensor([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
+    corner = sign * h[:, None, :] - origin[:, None, :]  # [P, 4, 2] corners seen from the sensor
+    bearing = torch.atan2(corner[..., 1], corner[..., 0])
+    centre = torch.atan2(-origin[:, 1], -origin[:, 0])
+    # From outside a convex box, it lies within less than pi of its centre's bearing: no wrap.
+    off = torch.remainder(bearing - centre[:, None] + math.pi, 2 * math.pi) - math.pi
+    per_rad = n_beams / (2 * math.pi)
+    # Beam r points at atan2(rel_sin, rel_cos) + 2 pi r / R in the box frame.
+    u_lo = (centre + off.amin(-1) - torch.atan2(rel_sin[:, 0], rel_cos[:, 0])) * per_rad
+    u_hi = u_lo + (off.amax(-1) - off.amin(-1)) * per_rad
+    first = torch.floor(u_lo).long() - _CULL_MARGIN
+    count = torch.floor(u_hi).long() - first + 1 + _CULL_MARGIN
+    near = (origin.abs() <= h).all(-1)
+    count = torch.where(near, n_beams, count.clamp_max(n_beams))
+    return torch.remainder(first, n_beams), count
+
+
+# Its shapes depend on the data (how many pairs are in range): under torch.compile it runs eagerly
+# between compiled graphs rather than recompiling for every new count.
+@torch.compiler.disable
+def _culled_boxes(
+    walls: Tensor,
+    pose: Tensor,
+    center: Tensor,
+    angle: Tensor,
+    half: Tensor,
+    beam_cos: Tensor,
+    beam_sin: Tensor,
+    max_range: float,
+    visible: Tensor | None,
+) -> Tensor:
+    """``walls [*B, K, R]`` min the boxes ``[*B, K, J, ...]`` of :func:`lidar_scan`, testing only
+    the beams in each in-range (sensor, box) pair's interval -> ``[*B, K, R]`` (m)."""
+    n_beams, n_boxes = walls.shape[-1], center.shape[-2]
+    pose, center, half = pose.reshape(-1, 3), center.reshape(-1, 2), half.reshape(-1, 2)
+    # In range: some point of the (inflated) box lies within max_range of the sensor.
+    row = torch.arange(pose.shape[0], device=pose.device).repeat_interleave(n_boxes)
+    gap = pose[row, :2] - center
+    reach = max_range + (half * half).sum(-1).sqrt() + _CULL_INFLATE
+    keep = (gap * gap).sum(-1) <= reach * reach
+    if visible is not None:
+        keep &= visible.reshape(-1)
+    pair = keep.nonzero().squeeze(-1)  # [P] flat (sensor, box) indices
+    row, half = row[pair], half[pair]
+    origin, rel_cos, rel_sin = _box_frame(pose[row, :2], pose[row, 2], center[pair], angle.reshape(-1)[pair])
+    first, count = beam_interval(origin, rel_cos, rel_sin, half, n_beams)
+    scan = walls.reshape(-1).clone()
+    lower = 0
+    for width in cull_windows(n_beams):
+        sel = ((count > lower) & (count <= width)).nonzero().squeeze(-1)
+        lower = width
+        if sel.numel() == 0:
+            continue
+        lane = torch.arange(width, device=walls.device)
+        beam = torch.remainder(first[sel, None] + lane, n_beams)  # [M, width] distinct beams
+        dist = ray_box_distance(
+            origin[sel], rel_cos[sel], rel_sin[sel], half[sel], beam_cos[beam], beam_sin[beam]
+        )
+        dist = dist.masked_fill(lane >= count[sel, None], math.inf)
+        scan.scatter_reduce_(0, (row[sel, None] * n_beams + beam).reshape(-1), dist.reshape(-1), "amin")
+    return scan.reshape(walls.shape)
 
 
 def corrupt_ranges(

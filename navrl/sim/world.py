@@ -27,6 +27,8 @@ class World:
 
     ``noise_std`` (m) and ``dropout`` (probability) describe the LIDAR's imperfections: see
     :func:`~navrl.sim.lidar.corrupt_ranges`; :meth:`scan` applies them when given random draws.
+    ``cull``: cast each beam only against the boxes it can hit (same readings as the dense test of
+    every beam against every box; see :func:`~navrl.sim.lidar.lidar_scan`).
     """
 
     def __init__(
@@ -38,8 +40,10 @@ class World:
         device: torch.device | str = "cpu",
         noise_std: float = 0.0,
         dropout: float = 0.0,
+        cull: bool = True,
     ) -> None:
         self.arena = arena
+        self.cull = bool(cull)
         self.max_range = float(max_range)
         self.noise_std, self.dropout = float(noise_std), float(dropout)
         angles = beam_angles(n_beams, dtype=dtype, device=device)
@@ -116,6 +120,7 @@ class World:
             self.arena.half,
             math.inf if noisy else self.max_range,  # noise goes on before the clip
             visible,
+            self.cull,
         )
         if not noisy:
             return ranges

@@ -120,6 +120,7 @@ def test_crowds_that_cannot_be_placed_fail_before_any_episode():
 def test_noise_is_no_sensor_mismatch_but_the_beam_layout_is(tiny_policy):
     name = str(tiny_policy)
     check_sensors(name, EnvConfig(lidar=LidarConfig(noise_std=0.2, dropout=0.3)))
+    check_sensors(name, EnvConfig(lidar=LidarConfig(cull=False)))  # the same readings, cast densely
     with pytest.raises(ConfigError, match=r"env\.lidar"):
         check_sensors(name, EnvConfig(lidar=LidarConfig(n_beams=180)))
     check_adversary(name, EnvConfig(adversary_neighbors=2))

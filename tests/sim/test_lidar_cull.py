@@ -1,0 +1,141 @@
+"""The culled LIDAR (each beam against the boxes it can hit) reads exactly what the dense one does."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+from hypothesis import given
+from hypothesis import strategies as st
+
+from navrl.config import ConfigError, EnvConfig
+from navrl.config.schema import LidarConfig, validate_env
+from navrl.sim.layouts import Arena, Obstacles
+from navrl.sim.lidar import beam_angles, beam_interval, cull_windows, lidar_scan
+from navrl.sim.world import World
+from tests.conftest import make_env
+from tests.sim.test_properties import layouts
+
+PI = math.pi
+F64 = torch.float64
+
+
+def both(pose, center, angle, half, n_beams=360, arena_half=10.0, max_range=3.5, visible=None):
+    """(dense, culled) lidar_scan of the same sensors and boxes."""
+    a = beam_angles(n_beams, dtype=pose.dtype)
+    args = (pose, center, angle, half, torch.cos(a), torch.sin(a), arena_half, max_range, visible)
+    return lidar_scan(*args), lidar_scan(*args, cull=True)
+
+
+def random_boxes(gen, shape, dtype, spread=4.0):
+    """Sensors [*shape, 3] and boxes [*shape, J, ...] anywhere (overlapping too), any heading."""
+    *b, k, j = shape
+    u = lambda *s: torch.rand(*s, generator=gen, dtype=F64).to(dtype)  # noqa: E731
+    pose = torch.cat(((u(*b, k, 2) * 2 - 1) * spread, (u(*b, k, 1) * 2 - 1) * 50), -1)
+    center = (u(*b, k, j, 2) * 2 - 1) * spread
+    return pose, center, (u(*b, k, j) * 2 - 1) * 50, u(*b, k, j, 2) * 1.5 + 0.005
+
+
+@pytest.mark.parametrize("dtype", [torch.float32, F64])
+@pytest.mark.parametrize("n_beams", [1, 7, 90, 360, 1024])
+@pytest.mark.parametrize("max_range", [0.3, 3.5, math.inf])
+def test_culled_equals_dense_bit_for_bit_on_random_worlds(dtype, n_beams, max_range):
+    gen = torch.Generator().manual_seed(n_beams)
+    pose, center, angle, half = random_boxes(gen, (2, 16, 3, 7), dtype)
+    visible = torch.rand(2, 16, 3, 7, generator=gen) < 0.8
+    for vis in (None, visible):
+        dense, culled = both(pose, center, angle, half, n_beams, 4.5, max_range, vis)
+        assert torch.equal(dense, culled), (dense - culled).abs().max()
+    # The worlds do exercise hits, misses and sensors inside boxes.
+    assert bool((dense == 0).any()) and bool((dense < max_range).any())
+
+
+@given(layouts(), st.data())
+def test_culled_world_equals_dense_world(layout, data):
+    # The property suite's worlds: walls within range or not, sensors on wall lines and beyond
+    # them, obstacles, huge headings, 1 to 360 beams, absent agents.
+    world, pose, half, k = layout
+    n = pose.shape[1]
+    present = torch.tensor(data.draw(st.lists(st.booleans(), min_size=n, max_size=n)))[None]
+    dense = World(world.arena, world.beam_cos.shape[0], world.max_range, cull=False)
+    for mask in (None, present):
+        assert torch.equal(world.scan(pose, half, k, mask), dense.scan(pose, half, k, mask))
+
+
+@pytest.mark.parametrize("bearing", [PI, -PI, PI - 0.01, -PI + 0.01, 0.0])
+@pytest.mark.parametrize("heading", [0.0, PI, -PI / 2, 1e3])
+def test_box_behind_across_plus_minus_pi(bearing, heading):
+    # A box whose interval straddles the beam index wrap (beam R-1 -> 0) or the +-pi bearing.
+    pose = torch.tensor([[0.0, 0.0, heading]], dtype=F64)
+    centre = 1.5 * torch.tensor([[[math.cos(heading + bearing), math.sin(heading + bearing)]]], dtype=F64)
+    dense, culled = both(
+        pose, centre, torch.tensor([[0.4]], dtype=F64), torch.tensor([[[0.3, 0.5]]], dtype=F64)
+    )
+    assert torch.equal(dense, culled)
+    hit = (culled[0] < 3.5).nonzero().squeeze(-1)
+    assert 20 < hit.numel() < 60
+    assert bool((dense[0] < 3.5).any())
+
+
+@pytest.mark.parametrize(("x", "y"), [(0.0, 0.0), (0.3, 0.2), (0.3, 0.0), (0.3, 0.2 + 1e-7), (0.305, 0.0)])
+def test_sensor_inside_on_or_at_a_box_face(x, y):
+    # Box half extents (0.3, 0.2) at the origin: inside reads 0 everywhere, on a face or a corner
+    # as the slab test decides (touching counts), just off it within the cull's margin (all beams tested).
+    pose = torch.tensor([[x, y, 0.7]], dtype=F64)
+    box = (
+        torch.zeros(1, 1, 2, dtype=F64),
+        torch.zeros(1, 1, dtype=F64),
+        torch.tensor([[[0.3, 0.2]]], dtype=F64),
+    )
+    dense, culled = both(pose, *box)
+    assert torch.equal(dense, culled)
+    if (x, y) == (0.0, 0.0):
+        assert bool((culled == 0).all())
+
+
+def test_rotated_long_obstacle_and_crowd_through_world():
+    obs = Obstacles(
+        torch.tensor([[2.0, 0.0], [-1.0, -2.0]], dtype=F64),
+        torch.tensor([PI / 3, -0.2], dtype=F64),
+        torch.tensor([[3.0, 0.05], [0.2, 2.5]], dtype=F64),
+    )
+    gen = torch.Generator().manual_seed(4)
+    xy = (torch.rand(32, 12, 2, generator=gen, dtype=F64) * 2 - 1) * 4.5
+    pose = torch.cat((xy, torch.rand(32, 12, 1, generator=gen, dtype=F64) * 7), -1)
+    half = torch.rand(32, 12, generator=gen, dtype=F64) * 0.3 + 0.05
+    culled = World(Arena(5.0, obs), 360, 3.5, dtype=F64).scan(pose, half, 12)
+    dense = World(Arena(5.0, obs), 360, 3.5, dtype=F64, cull=False).scan(pose, half, 12)
+    assert torch.equal(dense, culled)
+
+
+def test_beam_interval_covers_the_box_and_little_more():
+    # A square of half side 0.1 at distance d subtends 2 atan(0.1 / (d - 0.1)) at most (face on).
+    for d in (0.5, 1.0, 3.0):
+        origin = torch.tensor([[-d, 0.0]], dtype=F64)  # sensor on the box's -x axis, box heading 0
+        one, zero = torch.ones(1, 1, dtype=F64), torch.zeros(1, 1, dtype=F64)
+        first, count = beam_interval(origin, one, zero, torch.tensor([[0.1, 0.1]], dtype=F64), 360)
+        width = math.degrees(2 * math.atan(0.11 / (d - 0.11)))  # 1 cm safety inflation
+        assert count.item() <= width + 4, (d, count.item(), width)
+        # Heading 0 faces the box: the interval runs across beam 0 from below.
+        assert first.item() > 300 and (first.item() + count.item()) % 360 < 30
+    # Within the inflation margin of a face: every beam is tested.
+    _, count = beam_interval(
+        torch.tensor([[-0.105, 0.0]], dtype=F64), one, zero, torch.tensor([[0.1, 0.1]]), 360
+    )
+    assert count.item() == 360
+
+
+def test_cull_windows_double_up_to_all_beams():
+    assert cull_windows(360) == [8, 16, 32, 64, 128, 256, 360]
+    assert cull_windows(8) == [8]
+    assert cull_windows(3) == [3]
+
+
+def test_env_cull_key_selects_the_ray_caster_and_is_validated():
+    assert make_env("swap6", num_envs=2).world.cull
+    assert not make_env("swap6", num_envs=2, **{"env.lidar.cull": False}).world.cull
+    with pytest.raises(ConfigError, match=r"env.lidar.cull='maybe'"):
+        make_env("swap6", num_envs=2, **{"env.lidar.cull": "maybe"})
+    with pytest.raises(ConfigError, match=r"env.lidar.cull=1: allowed true or false"):
+        validate_env(EnvConfig(lidar=LidarConfig(cull=1)))
