@@ -5,8 +5,13 @@ and torchrl's tensordict plumbing) for the adversarial game (1 LIDAR robot + 3 a
 paradigms, tau=1) and the 6-robot swap (6 LIDAR robots), and the step kernel alone (physics,
 collisions, LIDAR, rewards; no torchrl plumbing, no resets).
 
+The crowd table steps the circle layout with 6, 12 and 24 LIDAR robots at 1024 envs, with the
+dense LIDAR (every beam against every box) and the culled one (env.lidar.cull), rounds of the two
+interleaved so that a shared machine's load hits both alike; it prints the 24-vs-6 step-time ratio.
+
     python benchmarks/sim_throughput.py                      # full table, writes results JSON
     python benchmarks/sim_throughput.py --batches 64 1024 --modes eager
+    python benchmarks/sim_throughput.py --crowd-only --crowd 6 12 24 --modes eager
 """
 
 from __future__ import annotations
@@ -24,9 +29,9 @@ import navrl
 SCENARIOS = {"adversarial": "mixed", "swap6": "swap6"}
 
 
-def time_env(scenario: str, num_envs: int, compiled: bool, seconds: float) -> dict:
+def time_env(scenario: str, num_envs: int, compiled: bool, seconds: float, **overrides) -> dict:
     """Steps one env with fresh random actions; returns env-steps/s and step latency (ms)."""
-    env = navrl.make_env(scenario, num_envs=num_envs, seed=0, tau=1.0, compile=compiled)
+    env = navrl.make_env(scenario, num_envs=num_envs, seed=0, tau=1.0, compile=compiled, **overrides)
     specs = {g: env.full_action_spec[g, "action"] for g in env.group_map}
     td = env.reset()
 
@@ -39,11 +44,13 @@ def time_env(scenario: str, num_envs: int, compiled: bool, seconds: float) -> di
     for _ in range(3):  # warm-up (and compilation)
         td = step(td)
     warmup = time.perf_counter() - t0
-    n, start = 0, time.perf_counter()
+    n, start, cpu = 0, time.perf_counter(), time.process_time()
     while time.perf_counter() - start < seconds or n < 5:
         td = step(td)
         n += 1
     elapsed = time.perf_counter() - start
+    # CPU seconds of this process (all its threads): on a shared machine, steadier than wall time.
+    cpu = time.process_time() - cpu
     # The step kernel alone (physics, collisions, LIDAR, rewards), without torchrl or resets.
     args = (
         env._pose,
@@ -70,10 +77,49 @@ def time_env(scenario: str, num_envs: int, compiled: bool, seconds: float) -> di
         "mode": "compiled" if compiled else "eager",
         "env_steps_per_s": num_envs * n / elapsed,
         "step_ms": elapsed / n * 1e3,
+        "cpu_ms": cpu / n * 1e3,
         "kernel_ms": kernel_ms,
         "warmup_s": warmup,
         "timed_steps": n,
     }
+
+
+def crowd_table(sizes: list[int], num_envs: int, modes: list[str], seconds: float, rounds: int) -> list[dict]:
+    """Circle crowds, dense vs culled LIDAR; prints the table and the step-time ratios, returns rows."""
+    print(f"\ncrowd: circle, {num_envs} envs; step ms = median over {rounds} interleaved rounds")
+    header = f"{'robots':>6} {'mode':<9} {'lidar':<6} {'env-steps/s':>12} {'step ms':>9} {'cpu ms':>9}"
+    header += f" {'kernel ms':>9}"
+    print(header)
+    print("-" * len(header))
+    rows = []
+    for mode in modes:
+        for n in sizes:
+            cells = {lidar: [] for lidar in ("dense", "culled")}
+            for _ in range(rounds):  # interleaved: load spikes land on both paths
+                for lidar in cells:
+                    over = {"n_navigators": n, "env.lidar.cull": lidar == "culled"}
+                    cells[lidar].append(time_env("circle", num_envs, mode == "compiled", seconds, **over))
+            for lidar, runs in cells.items():
+                runs.sort(key=lambda r: r["step_ms"])
+                r = runs[len(runs) // 2] | {"scenario": "circle", "robots": n, "lidar": lidar}
+                r["step_ms_all"] = [x["step_ms"] for x in runs]
+                r["cpu_ms"] = sorted(x["cpu_ms"] for x in runs)[len(runs) // 2]
+                rows.append(r)
+                print(
+                    f"{n:>6} {mode:<9} {lidar:<6} {r['env_steps_per_s']:>12,.0f} "
+                    f"{r['step_ms']:>9.2f} {r['cpu_ms']:>9.2f} {r['kernel_ms']:>9.2f}",
+                    flush=True,
+                )
+    for mode in modes:
+        for what in ("step_ms", "cpu_ms"):
+            t = {(r["robots"], r["lidar"]): r[what] for r in rows if r["mode"] == mode}
+            lo, hi = min(sizes), max(sizes)
+            ratios = [
+                f"{lidar} {hi}/{lo} robots {t[hi, lidar] / t[lo, lidar]:.2f}" for lidar in ("dense", "culled")
+            ]
+            ratios += [f"dense/culled at {n} {t[n, 'dense'] / t[n, 'culled']:.2f}" for n in sizes]
+            print(f"{mode} {what}: " + "; ".join(ratios))
+    return rows
 
 
 def main() -> None:
@@ -84,7 +130,15 @@ def main() -> None:
     parser.add_argument("--modes", nargs="+", default=["eager", "compiled"], choices=["eager", "compiled"])
     parser.add_argument("--seconds", type=float, default=2.0, help="timed seconds per cell")
     parser.add_argument("--out", default="benchmarks/results/sim_throughput.json")
+    parser.add_argument("--crowd", type=int, nargs="*", default=[6, 12, 24], help="robots on the circle")
+    parser.add_argument("--crowd-envs", type=int, default=1024)
+    parser.add_argument(
+        "--rounds", type=int, default=3, help="interleaved dense/culled rounds per crowd cell"
+    )
+    parser.add_argument("--crowd-only", action="store_true", help="skip the scenario grid")
     args = parser.parse_args()
+    if args.crowd_only:
+        args.scenarios = []
     rows = []
     header = f"{'scenario':<12} {'envs':>5} {'mode':<9} {'env-steps/s':>12} {'step ms':>9} {'kernel ms':>9}"
     print(header)
@@ -100,6 +154,9 @@ def main() -> None:
                     f"{r['step_ms']:>9.2f} {r['kernel_ms']:>9.2f}",
                     flush=True,
                 )
+    crowd = []
+    if args.crowd:
+        crowd = crowd_table(args.crowd, args.crowd_envs, args.modes, args.seconds, args.rounds)
     meta = {
         "torch": torch.__version__,
         "threads": torch.get_num_threads(),
@@ -110,7 +167,7 @@ def main() -> None:
     }
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"meta": meta, "results": rows}, indent=2))
+    out.write_text(json.dumps({"meta": meta, "results": rows, "crowd": crowd}, indent=2))
     print(f"\nwrote {out}")
 
 
