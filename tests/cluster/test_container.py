@@ -89,8 +89,9 @@ def test_podman_stop_checkpoints_on_the_way_out(image, tmp_path):
         logs = subprocess.run(["podman", "logs", container], capture_output=True, text=True, env=env)
     finally:
         subprocess.run(["podman", "rm", "-f", "-t", "0", container], capture_output=True, env=env)
-    assert took < 10, f"podman stop took {took:.1f} s: SIGTERM did not reach navrl-train (SIGKILL after 10 s)"
-    assert code == "0", f"exit code {code}:\n{logs.stderr[-2000:]}"
+    # 137: podman's SIGKILL after the 10 s grace, i.e. SIGTERM was ignored or the exit too slow.
+    assert code == "0", f"exit code {code} after {took:.1f} s:\n{logs.stdout[-1000:]}\n{logs.stderr[-2000:]}"
+    assert took < 10, f"podman stop took {took:.1f} s (target: within 10 s)"
     assert "stopped by SIGTERM" in logs.stdout, logs.stdout[-2000:]
     payload = torch.load(out / "run" / "checkpoints" / "last.pt", weights_only=False)
     assert 2 <= payload["iteration"] < 400
