@@ -29,7 +29,14 @@ from navrl.game.scripted import ScriptedAdversary
 
 NAV, ADV = "navigator", "adversary"
 # The policies the docs name: a missing one is "not shipped" (with the fix), not "unknown".
-DOCUMENTED_POLICIES = ("navrl_discrete", "navrl_linear", "navrl_sigmoid", "navrl_robust", "drlmaca")
+DOCUMENTED_POLICIES = (
+    "navrl_discrete",
+    "navrl_linear",
+    "navrl_sigmoid",
+    "navrl_robust",
+    "navrl_robust_long",
+    "drlmaca",
+)
 
 
 def _shipped() -> list[str]:

@@ -1,0 +1,5 @@
+- experiment=robust
+- schedule=sigmoid
+- iterations=600
+- schedule.horizon=400
+- seed=0
