@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from omegaconf import OmegaConf
 
 from benchmarks.fuzz_inputs import compose_fast, override_inputs, run_overrides
 from navrl.config import load, to_train_config
@@ -35,9 +36,10 @@ def test_fast_composition_equals_hydra_compose():
             full = load(file, overrides)
         except Exception:
             continue
-        fast = compose_fast(file, overrides, cache)
-        full_d = {k: v for k, v in full.items() if k != "hydra"}
-        assert str(fast) == str(full_d), overrides
+        fast = OmegaConf.to_container(compose_fast(file, overrides, cache), resolve=False)
+        # Unresolved: an override may be an interpolation that only fails once resolved.
+        full_d = {k: v for k, v in OmegaConf.to_container(full, resolve=False).items() if k != "hydra"}
+        assert fast == full_d, overrides
         compared += 1
     assert compared > 10
 
