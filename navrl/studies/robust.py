@@ -71,13 +71,26 @@ def _fingerprint(name: str) -> str:
     return name
 
 
+# Env keys that choose between implementations with bit-identical results (tests/sim/test_lidar_cull.py):
+# left out of the cell key, so that switching them keeps every cached cell.
+RESULT_NEUTRAL_ENV_KEYS = (("lidar", "cull"),)
+
+
+def result_relevant_env(cfg: StudyConfig) -> dict[str, Any]:
+    """``cfg.env`` as a dict without the RESULT_NEUTRAL_ENV_KEYS."""
+    env = dataclasses.asdict(cfg.env)
+    for group, key in RESULT_NEUTRAL_ENV_KEYS:
+        env.get(group, {}).pop(key, None)
+    return env
+
+
 def cell_key(cfg: StudyConfig, scenario: str, controller: str) -> str:
     """A hash of everything a cell's result depends on."""
     what = {
         "controller": _fingerprint(controller),
         "adversaries": _fingerprint(cfg.adversary_policy),
         "scenario": scenario,
-        "env": dataclasses.asdict(cfg.env),
+        "env": result_relevant_env(cfg),
         "options": cfg.controller_options.get(controller, {}),
         **{
             k: getattr(cfg, k)

@@ -139,3 +139,19 @@ def test_policy_files_with_one_stem_get_their_folder_in_the_label():
         "x/navrl_y.pt": "navrl_y",
         "cadrl": "cadrl",
     }
+
+
+def test_cell_keys_ignore_result_neutral_switches_and_see_the_rest():
+    import dataclasses
+
+    from navrl.studies.robust import cell_key
+
+    study = StudyConfig(kind="robust", controllers=["straight"], scenarios=["chasing"])
+
+    def with_lidar(**changes):
+        lidar = dataclasses.replace(study.env.lidar, **changes)
+        return dataclasses.replace(study, env=dataclasses.replace(study.env, lidar=lidar))
+
+    key = cell_key(with_lidar(cull=False), "chasing", "straight")
+    assert cell_key(with_lidar(cull=True), "chasing", "straight") == key  # exact alternatives
+    assert cell_key(with_lidar(n_beams=180), "chasing", "straight") != key
