@@ -13,7 +13,7 @@ from typing import Any
 from navrl.config.schema import fail
 
 ADVERSARY_NETWORKS = ("mlp", "conv")
-PRECISIONS = ("fp32", "bf16")
+PRECISIONS = ("fp32", "bf16", "auto")
 
 
 @dataclass
@@ -40,7 +40,9 @@ class ModelConfig:
     adversary_layers: int = 2
     # Arithmetic of the navigator's LIDAR trunk: "fp32", or "bf16" autocast (the trunk's convs and
     # linears only; heads, log-probs and losses stay fp32). bf16 is 2-3x faster on CPUs with
-    # AVX512-BF16/AMX (benchmarks/train_throughput.py); slow where the CPU lacks it.
+    # AVX512-BF16/AMX (benchmarks/train_throughput.py); slow where the CPU lacks it. "auto": bf16
+    # where the device runs it natively, else fp32 (navrl/models/precision.py). The default stays
+    # fp32 until a tuned run's curve is shown to match in bf16.
     precision: str = "fp32"
     # Asymmetric actor-critic (Pinto et al. 2017): the navigator's critic also reads the privileged
     # state (each adversary's position and velocity in the protagonist's frame, tau, paradigm and

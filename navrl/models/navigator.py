@@ -12,6 +12,7 @@ from torch import Tensor, nn
 
 from navrl.config.model_schema import ModelConfig, validate_model
 from navrl.models.heads import GaussianHead, ValueHead
+from navrl.models.precision import use_bf16
 
 
 def normalise_scan(scan: Tensor, max_range: float) -> Tensor:
@@ -73,7 +74,7 @@ class LidarEncoder(nn.Module):
             *fig2_convs(n_frames, cfg), nn.Linear(self.flat_features, cfg.lidar_fc), nn.ReLU()
         )
         self.fc = nn.Sequential(nn.Linear(cfg.lidar_fc + extra_dim, cfg.hidden), nn.ReLU())
-        self.bf16 = cfg.precision == "bf16"
+        self.precision = cfg.precision
 
     def forward(self, lidar: Tensor, goal_polar: Tensor, velocity: Tensor) -> Tensor:
         f, r = self.n_frames, self.n_beams
@@ -81,7 +82,7 @@ class LidarEncoder(nn.Module):
             raise ValueError(f"lidar must be [*B, {f}, {r}], got {list(lidar.shape)}")
         batch = lidar.shape[:-2]
         scan = normalise_scan(lidar.reshape(-1, f, r), self.max_range)
-        if self.bf16:
+        if use_bf16(self.precision, lidar.device):
             with torch.autocast(lidar.device.type, dtype=torch.bfloat16):
                 return self._trunk(scan, goal_polar, velocity, batch).float()
         return self._trunk(scan, goal_polar, velocity, batch)

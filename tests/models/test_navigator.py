@@ -127,6 +127,27 @@ def test_bf16_trunk_matches_fp32_closely_and_returns_fp32():
     assert (out - ref).abs().max() < 0.05 * ref.abs().max()
 
 
+def test_auto_precision_is_bf16_exactly_where_the_cpu_has_it(monkeypatch, tmp_path):
+    import navrl.models.precision as precision
+
+    flags = tmp_path / "cpuinfo"
+    flags.write_text("processor : 0\nflags : fpu sse avx512f amx_bf16 amx_tile\n")
+    assert precision.cpu_has_native_bf16.__wrapped__(str(flags))
+    flags.write_text("processor : 0\nflags : fpu sse avx2\n")
+    assert not precision.cpu_has_native_bf16.__wrapped__(str(flags))
+    assert not precision.cpu_has_native_bf16.__wrapped__(str(tmp_path / "missing"))
+    torch.manual_seed(0)
+    ref = LidarEncoder(3, 360, MAX_RANGE)
+    bf16 = LidarEncoder(3, 360, MAX_RANGE, cfg=ModelConfig(precision="bf16"))
+    auto = LidarEncoder(3, 360, MAX_RANGE, cfg=ModelConfig(precision="auto"))
+    bf16.load_state_dict(ref.state_dict())
+    auto.load_state_dict(ref.state_dict())
+    inputs = _inputs(16)
+    for native, expected in ((True, bf16(*inputs)), (False, ref(*inputs))):
+        monkeypatch.setattr(precision, "cpu_has_native_bf16", lambda native=native: native)
+        assert torch.equal(auto(*inputs), expected)
+
+
 def test_unknown_precision_names_the_key():
     with pytest.raises(ValueError, match=r"model\.precision"):
         LidarEncoder(3, 360, MAX_RANGE, cfg=ModelConfig(precision="fp8"))
