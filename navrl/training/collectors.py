@@ -22,7 +22,10 @@ import copy
 import dataclasses
 import functools
 import importlib.util
+import multiprocessing
 import os
+import signal
+import threading
 
 import torch
 from tensordict import TensorDict, TensorDictBase
@@ -43,7 +46,14 @@ class EnvFactory:
         self.game = game
 
     def __call__(self) -> NavigationGame:
-        """A fresh env from the stored config."""
+        """A fresh env from the stored config. In a worker process, Ctrl-C is left to the trainer:
+        a terminal's SIGINT reaches the whole process group, and a worker that died of it would
+        leave the trainer waiting for its batch instead of checkpointing (navrl/training/signals.py)."""
+        if (
+            multiprocessing.parent_process() is not None
+            and threading.current_thread() is threading.main_thread()
+        ):
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
         return NavigationGame(self.game)
 
 

@@ -123,8 +123,7 @@ class Trainer:
 
     def _collector(self, remaining: int):
         """The collector of the next ``remaining`` iterations (see navrl/training/collectors.py)."""
-        self._collector_in_use = make_collector(self.cfg, self.policy, remaining, self.iteration)
-        return self._collector_in_use
+        return make_collector(self.cfg, self.policy, remaining, self.iteration)
 
     # -- the loop -------------------------------------------------------------------------
     def run(self) -> dict[str, Any]:
@@ -147,7 +146,7 @@ class Trainer:
                 with stop.on_signals():
                     tick = time.perf_counter()
                     for data in stop.until_requested(collector):
-                        self._iterate(data, tick, logger, bar)
+                        self._iterate(collector, data, tick, logger, bar)
                         if self.iteration % cfg.checkpoint_every == 0 or self.iteration >= cfg.iterations:
                             self.save(last)
                         tick = time.perf_counter()
@@ -170,7 +169,7 @@ class Trainer:
             plot_training_curves(self.history, self.run_dir / "curves.png", title=self.cfg.name)
         return summary
 
-    def _iterate(self, data, tick: float, logger, bar) -> None:
+    def _iterate(self, collector, data, tick: float, logger, bar) -> None:
         """One PPO iteration on a collected batch: advantages, update, counters, tau, logs."""
         cfg = self.cfg
         collected = time.perf_counter()
@@ -183,7 +182,7 @@ class Trainer:
         self.iteration += 1
         self.frames += data.numel()
         self.tau.set(self.schedule(self.progress()))
-        self._collector_in_use.update_policy_weights_()
+        collector.update_policy_weights_()
         wall = done - tick
         stats |= {
             "iteration": self.iteration,

@@ -32,3 +32,13 @@ def save_tiny_policy(path, *overrides: str):
 def tiny_policy(tmp_path_factory):
     """Path of a tiny policy.pt with both actors."""
     return save_tiny_policy(tmp_path_factory.mktemp("policy") / "tiny.pt")
+
+
+# Two robots swapping places, one run by the controller under test.
+TWO_ROBOTS = """
+name: two
+layout: explicit
+starts: [[-2.0, 0.0, 0.0], [2.0, 0.5, 3.1416]]
+goals: [[2.0, 0.0], [-2.0, 0.5]]
+controllers: [test, straight]
+"""

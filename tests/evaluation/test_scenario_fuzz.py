@@ -12,14 +12,9 @@ from navrl.config import load
 from navrl.config.schema import BoxObstacle, ConfigError, EnvConfig, validate_scenario
 from navrl.evaluation import load_scenario, preflight, to_eval_config
 from navrl.evaluation.scenarios import check_placement
+from tests.evaluation.conftest import TWO_ROBOTS
 
-TWO = """
-name: two
-layout: explicit
-starts: [[-2.0, 0.0, 0.0], [2.0, 0.5, 3.1416]]
-goals: [[2.0, 0.0], [-2.0, 0.5]]
-controllers: [test, straight]
-"""
+TWO = TWO_ROBOTS
 
 
 def write(tmp_path, text: str) -> str:

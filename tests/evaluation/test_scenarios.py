@@ -15,6 +15,7 @@ from navrl.evaluation.runner import cell_game_config
 from navrl.evaluation.scenarios import check_placement
 from navrl.game import NavigationGame
 from navrl.game.outcomes import COLLISION, SUCCESS
+from tests.evaluation.conftest import TWO_ROBOTS
 
 EXPLICIT = """
 name: {name}
@@ -24,14 +25,6 @@ starts: [[0.0, -3.0, 1.5708], [{x1}, {y1}, 0.0], [2.0, 1.0, 0.5], [-2.0, 4.0, 3.
 goals: [[0.5, 3.0]]
 half_sizes: [0.1, 0.15, 0.2, 0.25]
 controllers: [test, still, still, straight]
-"""
-
-TWO_ROBOTS = """
-name: two
-layout: explicit
-starts: [[-2.0, 0.0, 0.0], [2.0, 0.5, 3.1416]]
-goals: [[2.0, 0.0], [-2.0, 0.5]]
-controllers: [test, straight]
 """
 
 
