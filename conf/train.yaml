@@ -20,6 +20,23 @@ resume: null
 threads: 0
 train_device: cpu  # models, GAE, losses; collector.device is where envs step ("auto": cuda if present)
 
+# Checkpoint selection (navrl/training/validation.py): every `every` iterations once the
+# curriculum's tau >= start_tau, score the navigator on held-out episodes (scripted adversaries at
+# max_speed in each paradigm, multi-robot scenes) and keep the best as checkpoints/best.pt and
+# best_policy.pt. The training itself is unchanged (the validation has its own RNG).
+validation:
+  every: 0            # iterations; 0: off
+  start_tau: 1.0
+  opponents: [pursuit, lead, blocker, still]   # scripted strategies, or learned (the run's own)
+  max_speed: 1.0      # m/s of the validation adversaries at tau = 1 (null: v_max at tau = 1)
+  episodes: 16        # per opponent and paradigm
+  scenes: [circle]    # multi-robot layouts: swap6, circle, random
+  scene_navigators: 8
+  scene_episodes: 8
+  scene_jitter: 0.1   # m on each scene start (fixed layouts would replay one episode)
+  time_limit: 25.0    # s
+  seed: 31337
+
 hydra:
   run:
     dir: outputs/${name}/${now:%Y-%m-%d_%H-%M-%S}

@@ -111,6 +111,29 @@ class LoggerConfig:
     log_every: int = 1
 
 
+VALIDATION_SCENES = ("swap6", "circle", "random")  # multi-robot layouts a validation slice can hold
+
+
+@dataclass
+class ValidationConfig:
+    """Checkpoint selection: every ``every`` iterations once the curriculum's tau >= ``start_tau``,
+    score the navigator on a held-out slice (navrl/training/validation.py) and keep the best."""
+
+    every: int = 0  # iterations between validations; 0: no validation, no best.pt
+    start_tau: float = 1.0  # only iterations whose tau reaches this are validated
+    # Adversary drivers, each in every paradigm of the scenario: scripted strategies
+    # (SCRIPTED_STRATEGIES) or "learned" (the run's own adversaries, a moving target).
+    opponents: list[str] = field(default_factory=lambda: ["pursuit", "lead", "blocker", "still"])
+    max_speed: float | None = 1.0  # m/s of the validation adversaries at tau = 1 (null: v_max(1))
+    episodes: int = 16  # per opponent and paradigm
+    scenes: list[str] = field(default_factory=lambda: ["circle"])  # multi-robot layouts, no adversaries
+    scene_navigators: int = 8  # robots per circle/random scene (swap6 has 6)
+    scene_episodes: int = 8
+    scene_jitter: float = 0.1  # m, uniform on each scene start (as navrl-eval start_jitter)
+    time_limit: float = 25.0  # simulated seconds before a validation episode times out
+    seed: int = 31337  # its own episodes: not the suite's, not the final evaluation's
+
+
 @dataclass
 class TrainConfig:
     """A whole training run: game, model, algorithm, curriculum, collection, logging."""
@@ -122,6 +145,7 @@ class TrainConfig:
     model: ModelConfig = field(default_factory=ModelConfig)
     collector: CollectorConfig = field(default_factory=CollectorConfig)
     logger: LoggerConfig = field(default_factory=LoggerConfig)
+    validation: ValidationConfig = field(default_factory=ValidationConfig)
     name: str = "default"
     seed: int = 0
     iterations: int = 100
@@ -273,4 +297,39 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
         fail("checkpoint_every", cfg.checkpoint_every, "an integer >= 1")
     if cfg.threads < 0:
         fail("threads", cfg.threads, "an integer >= 0")
+    validate_validation(cfg.validation)
     return cfg
+
+
+def validate_validation(v: ValidationConfig, prefix: str = "validation") -> None:
+    """Checks ``validation.*``: counts, tau, opponents and scenes (raises ConfigError naming the key)."""
+    import math
+
+    from navrl.config.schema import SCRIPTED_STRATEGIES
+
+    if v.every < 0:
+        fail(f"{prefix}.every", v.every, "an integer >= 0 (0: off)")
+    if not 0 <= v.start_tau <= 1:
+        fail(f"{prefix}.start_tau", v.start_tau, "[0, 1]")
+    allowed = [*SCRIPTED_STRATEGIES, "learned"]
+    for i, name in enumerate(v.opponents):
+        if name not in allowed:
+            fail(f"{prefix}.opponents[{i}]", name, f"one of {allowed}")
+    for i, name in enumerate(v.scenes):
+        if name not in VALIDATION_SCENES:
+            fail(f"{prefix}.scenes[{i}]", name, f"one of {list(VALIDATION_SCENES)}")
+    if v.every and not (v.opponents or v.scenes):
+        fail(f"{prefix}.opponents", v.opponents, "at least one opponent or scene when validation.every > 0")
+    if v.max_speed is not None and not (math.isfinite(v.max_speed) and v.max_speed > 0):
+        fail(f"{prefix}.max_speed", v.max_speed, "null or (0, inf) m/s")
+    for key, value, low in (
+        ("episodes", v.episodes, 1),
+        ("scene_episodes", v.scene_episodes, 1),
+        ("scene_navigators", v.scene_navigators, 2),
+    ):
+        if value < low:
+            fail(f"{prefix}.{key}", value, f"an integer >= {low}")
+    if not (math.isfinite(v.scene_jitter) and v.scene_jitter >= 0):
+        fail(f"{prefix}.scene_jitter", v.scene_jitter, "[0, inf) m")
+    if not (math.isfinite(v.time_limit) and v.time_limit > 0):
+        fail(f"{prefix}.time_limit", v.time_limit, "(0, inf) s")

@@ -9,7 +9,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from navrl.config.eval_schema import EvalConfig
@@ -17,6 +16,7 @@ from navrl.config.schema import GameConfig
 from navrl.evaluation.controllers import PerAgent, adversary_neighbors, build_adversary, build_controller
 from navrl.evaluation.scenarios import TEST, EvalScenario, check_placement, with_adversaries, with_tau
 from navrl.game import NavigationGame
+from navrl.game.env import jittered_starts
 from navrl.game.outcomes import EpisodeRecords, EpisodeTracker
 
 NAV, ADV = "navigator", "adversary"
@@ -73,17 +73,6 @@ def _adversary_driver(scenario: EvalScenario, game: GameConfig, cfg: EvalConfig)
     return PerAgent(ADV, drivers, [distinct.index(d) for d in names])
 
 
-def _jittered(td: TensorDictBase, jitter: float, seed: int) -> TensorDict:
-    """A reset td with every start moved by a seeded uniform +-jitter (m) in x and y."""
-    state = td["state"]
-    pose = state["pose"].clone()
-    gen = torch.Generator(device=pose.device).manual_seed(seed)
-    noise = torch.rand(pose[..., :2].shape, generator=gen, device=pose.device, dtype=pose.dtype)
-    pose[..., :2] += jitter * (2 * noise - 1)
-    placed = {"pose": pose, "goal": state["goal"].clone(), "half_size": state["half_size"].clone()}
-    return TensorDict({"state": TensorDict(placed, td.batch_size)}, td.batch_size, device=td.device)
-
-
 @torch.no_grad()
 def run_cell(scenario: EvalScenario, controller: str, cfg: EvalConfig) -> CellResult:
     """Runs ``cfg.episodes`` seeded episodes of ``controller`` on ``scenario`` in one batched env."""
@@ -100,7 +89,7 @@ def run_cell(scenario: EvalScenario, controller: str, cfg: EvalConfig) -> CellRe
         torch.manual_seed(cfg.seed)
         td = env.reset(scenario.reset_td(b, env.device))
         if cfg.start_jitter > 0:
-            td = env.reset(_jittered(td, cfg.start_jitter, cfg.seed))
+            td = env.reset(jittered_starts(td, cfg.start_jitter, cfg.seed))
         state = td["state"]
         tracker = EpisodeTracker(state["pose"], state["goal"], state["half_size"], env.cfg.env.dt, k)
         poses = [state["pose"][:keep].cpu()] if keep else []

@@ -505,3 +505,16 @@ class NavigationGame(EnvBase):
             f"navigators={self.n_navigators}, adversaries={self.n_adversaries}, "
             f"device={self.device}, tau~{float(self.tau.mean()):.3g})"
         )
+
+
+def jittered_starts(td: TensorDictBase, jitter: float, seed: int) -> TensorDict:
+    """A reset td whose every start moved by a seeded uniform +-``jitter`` (m) in x and y: passed
+    to ``env.reset`` it varies fixed layouts (swap6, circle), whose identical rows would otherwise
+    replay one episode (and hold a perfectly symmetric crowd of identical policies in deadlock)."""
+    state = td["state"]
+    pose = state["pose"].clone()
+    gen = torch.Generator(device=pose.device).manual_seed(seed)
+    noise = torch.rand(pose[..., :2].shape, generator=gen, device=pose.device, dtype=pose.dtype)
+    pose[..., :2] += jitter * (2 * noise - 1)
+    placed = {"pose": pose, "goal": state["goal"].clone(), "half_size": state["half_size"].clone()}
+    return TensorDict({"state": TensorDict(placed, td.batch_size)}, td.batch_size, device=td.device)

@@ -10,27 +10,29 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type, step_mdp
 
 from navrl.config.schema import PARADIGMS, GameConfig
 from navrl.game import NavigationGame
+from navrl.game.env import jittered_starts
 from navrl.game.outcomes import ABORTED, COLLISION, RUNNING, SUCCESS, TIMEOUT, EpisodeTracker
 
 
 @torch.no_grad()
-def evaluate_policy(
+def run_episodes(
     game: GameConfig,
     navigator: TensorDictModuleBase,
     adversary: TensorDictModuleBase | None,
-    tau: float = 1.0,
-    episodes_per_paradigm: int = 200,
-    seed: int = 12345,
-) -> dict[str, float]:
-    """Success / collision / timeout rates of ``navigator`` (deterministic) against ``adversary``
-    (sampled) at ``tau``, ``episodes_per_paradigm`` episodes for each paradigm of the scenario."""
-    n_paradigms = len(game.scenario.paradigms) if game.scenario.layout == "adversarial" else 1
+    tau: float,
+    num_envs: int,
+    seed: int,
+    start_jitter: float = 0.0,
+) -> tuple[torch.Tensor, NavigationGame]:
+    """One seeded episode per row of ``num_envs`` rows: the outcome code of every robot ``[B, K]``
+    (navrl/game/outcomes.py; robots still driving at the time limit count as TIMEOUT) and the env.
+    ``start_jitter`` (m): seeded uniform noise on every start (see :func:`jittered_starts`)."""
     scenario = dataclasses.replace(game.scenario, tau=float(tau))
-    cfg = dataclasses.replace(
-        game, scenario=scenario, num_envs=episodes_per_paradigm * n_paradigms, seed=seed
-    )
+    cfg = dataclasses.replace(game, scenario=scenario, num_envs=num_envs, seed=seed)
     env = NavigationGame(cfg)
     td = env.reset()
+    if start_jitter > 0:
+        td = env.reset(jittered_starts(td, start_jitter, seed))
     state = td["state"]
     # The same outcome bookkeeping as navrl-eval (navrl/game/outcomes.py): a robot's outcome is
     # its first event; a robot still driving when its row ends has timed out or been aborted.
@@ -56,7 +58,21 @@ def evaluate_policy(
             break
         td = step_mdp(stepped)
     # Robots still running when the loop stops (the time limit) count as timeouts, as in navrl-eval.
-    outcome = tracker.outcome.masked_fill(tracker.outcome == RUNNING, TIMEOUT)
+    return tracker.outcome.masked_fill(tracker.outcome == RUNNING, TIMEOUT), env
+
+
+def evaluate_policy(
+    game: GameConfig,
+    navigator: TensorDictModuleBase,
+    adversary: TensorDictModuleBase | None,
+    tau: float = 1.0,
+    episodes_per_paradigm: int = 200,
+    seed: int = 12345,
+) -> dict[str, float]:
+    """Success / collision / timeout rates of ``navigator`` (deterministic) against ``adversary``
+    (sampled) at ``tau``, ``episodes_per_paradigm`` episodes for each paradigm of the scenario."""
+    n_paradigms = len(game.scenario.paradigms) if game.scenario.layout == "adversarial" else 1
+    outcome, env = run_episodes(game, navigator, adversary, tau, episodes_per_paradigm * n_paradigms, seed)
     rate = {code: (outcome == code).float() for code in (SUCCESS, COLLISION, TIMEOUT, ABORTED)}
     out = {
         "success_rate": float(rate[SUCCESS].mean()),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import time
 from pathlib import Path
 from typing import Any
@@ -34,6 +35,7 @@ from navrl.training.metrics import batch_metrics
 from navrl.training.plots import plot_training_curves
 from navrl.training.ppo import PPOLearner
 from navrl.training.signals import StopRequest
+from navrl.training.validation import Validator
 
 __all__ = ["EnvFactory", "Trainer", "config_dict"]
 
@@ -110,6 +112,13 @@ class Trainer:
             self.modules.get("adversary_critic"),
             paradigms,
         )
+        self.validator = (
+            Validator(cfg.validation, dataclasses.replace(game, device=str(self.device)))
+            if cfg.validation.every > 0 and not self.frozen
+            else None
+        )
+        # The best validation so far: {"iteration", "score", "tau"} (None: none yet).
+        self.best: dict[str, float] | None = None
         self.iteration = 0
         self.frames = 0
         self.history: list[dict[str, float]] = []
@@ -147,6 +156,7 @@ class Trainer:
                     tick = time.perf_counter()
                     for data in stop.until_requested(collector):
                         self._iterate(collector, data, tick, logger, bar)
+                        self._validate(logger)
                         if self.iteration % cfg.checkpoint_every == 0 or self.iteration >= cfg.iterations:
                             self.save(last)
                         tick = time.perf_counter()
@@ -209,6 +219,36 @@ class Trainer:
             success=f"{stats.get('success_rate', float('nan')):.2f}",
         )
 
+    def _validate(self, logger) -> None:
+        """Every ``validation.every`` iterations once tau >= ``validation.start_tau``: scores the
+        navigator (navrl/training/validation.py); a new best writes ``checkpoints/best.pt`` and
+        ``best_policy.pt``. The scores join this iteration's history row and logs."""
+        v = self.cfg.validation
+        if self.validator is None:
+            return
+        tau = float(self.tau.tau)
+        due = self.iteration % v.every == 0 or self.iteration >= self.cfg.iterations
+        if not due or tau < v.start_tau - 1e-9:
+            return
+        adversary = self.modules.get("adversary_actor")
+        scores = self.validator(self.navigator, adversary)
+        score = scores["validation/score"]
+        self.history[-1].update(scores)
+        if logger is not None:
+            for key, value in scores.items():
+                logger.log_scalar(key, float(value), step=self.iteration)
+        if math.isfinite(score) and (self.best is None or score > self.best["score"]):
+            self.best = {"iteration": self.iteration, "score": score, "tau": tau}
+            self.save(self.run_dir / "checkpoints" / "best.pt")
+            self.export_policy(self.run_dir / "best_policy.pt")
+        parts = "  ".join(f"{k.split('/')[1]} {val:.0%}" for k, val in scores.items() if k.endswith("rate"))
+        tqdm.write(
+            f"navrl-train: iteration {self.iteration}: validation {score:.1%} ({parts}); "
+            f"best {self.best['score']:.1%} at iteration {self.best['iteration']}"
+            if self.best
+            else f"navrl-train: iteration {self.iteration}: validation {score:.1%} ({parts})"
+        )
+
     def interrupted_summary(self, wall_s: float, signal_name: str) -> dict[str, Any]:
         """What a run stopped by a signal reports: counters, the checkpoint to resume from."""
         return {
@@ -251,6 +291,16 @@ class Trainer:
             "eval_tau0": results[0.0],
             "eval_tau1": results[1.0],
             "last_train_success_rate": self.history[-1].get("success_rate") if self.history else None,
+            "best": self._best_summary(),
+        }
+
+    def _best_summary(self) -> dict[str, Any] | None:
+        """The selected checkpoint (None without validation)."""
+        if self.best is None:
+            return None
+        return self.best | {
+            "checkpoint": str(self.run_dir / "checkpoints" / "best.pt"),
+            "policy": str(self.run_dir / "best_policy.pt"),
         }
 
     # -- persistence ----------------------------------------------------------------------
@@ -267,6 +317,7 @@ class Trainer:
                 "config": config_dict(self.cfg),
                 "rng": {"torch": torch.get_rng_state(), "trainer": self.generator.get_state()},
                 "history": self.history,
+                "validation_best": self.best,
             },
         )
 
@@ -281,6 +332,7 @@ class Trainer:
         self.tau.set(payload["tau"])
         self.iteration, self.frames = payload["iteration"], payload["frames"]
         self.history = payload.get("history", [])
+        self.best = payload.get("validation_best")
         torch.set_rng_state(payload["rng"]["torch"])
         self.generator.set_state(payload["rng"]["trainer"])
 

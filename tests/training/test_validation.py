@@ -1,0 +1,163 @@
+"""Checkpoint selection: the validation slice, its per-row opponents, best.pt beside last.pt."""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+
+import pytest
+import torch
+from tensordict.nn import TensorDictModule
+
+from navrl.baselines import straight_controller
+from navrl.config import load, to_game_config
+from navrl.config.schema import ConfigError
+from navrl.config.train_schema import ValidationConfig
+from navrl.game import NavigationGame
+from navrl.game.scripted import ScriptedAdversary
+from navrl.training import Trainer
+from navrl.training.checkpoint import load_checkpoint
+from navrl.training.validation import RowOpponents, Validator
+from tests.training.conftest import tiny_config
+
+QUICK = dict(episodes=2, scene_episodes=2, time_limit=3.0)
+
+
+def _game(*overrides: str):
+    return to_game_config(load("game.yaml", ["scenario=mixed", "env.compile=false", *overrides]))
+
+
+def _parked():
+    """A navigator that never moves: it can only time out (or be hit)."""
+    return TensorDictModule(
+        lambda polar: torch.zeros(*polar.shape[:-1], 2),
+        in_keys=[("navigator", "observation", "goal_polar")],
+        out_keys=[("navigator", "action")],
+    )
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("validation.every=-1", "validation.every"),
+        ("validation.start_tau=1.5", "validation.start_tau"),
+        ("validation.opponents=[pursuit,dancer]", "validation.opponents[1]"),
+        ("validation.scenes=[maze]", "validation.scenes[0]"),
+        ("validation.max_speed=0", "validation.max_speed"),
+        ("validation.episodes=0", "validation.episodes"),
+        ("validation.scene_jitter=-0.1", "validation.scene_jitter"),
+        ("validation.time_limit=0", "validation.time_limit"),
+    ],
+)
+def test_bad_validation_values_name_their_key(override, key):
+    with pytest.raises(ConfigError, match=f"invalid config value {re.escape(key)}="):
+        tiny_config(override)
+
+
+def test_a_scene_the_arena_cannot_hold_fails_at_start_up():
+    cfg = dataclasses.replace(ValidationConfig(), scene_navigators=200)
+    with pytest.raises(ConfigError, match=r"validation\.scene_navigators"):
+        Validator(cfg, _game())
+
+
+def test_each_row_is_driven_by_its_own_strategy():
+    game = _game("scenario.tau=1.0")
+    env = NavigationGame(dataclasses.replace(game, num_envs=8))
+    td = env.reset()
+    opponents = ["pursuit", "blocker", "still", "lead"]
+    index = torch.arange(8) % 4
+    mixed = RowOpponents(game, opponents, index)(td.clone()).get(("adversary", "action"))
+    for i, name in enumerate(opponents):
+        alone = ScriptedAdversary(game.env, 1, name)(td.clone()).get(("adversary", "action"))
+        assert torch.equal(mixed[index == i], alone[index == i]), name
+    assert (mixed[index == 2] == 0).all() and (mixed[index == 0].abs() > 0).any()
+
+
+def test_learned_rows_take_the_learned_actions():
+    game = _game("scenario.tau=1.0")
+    env = NavigationGame(dataclasses.replace(game, num_envs=4))
+    td = env.reset()
+    learned = TensorDictModule(
+        lambda goal: torch.full((*goal.shape[:-1], 2), 0.25),
+        in_keys=[("adversary", "observation", "goal")],
+        out_keys=[("adversary", "action")],
+    )
+    out = RowOpponents(game, ["still", "learned"], torch.tensor([0, 1, 0, 1]), learned)(td)
+    action = out.get(("adversary", "action"))
+    assert (action[1::2] == 0.25).all() and (action[0::2] == 0).all()
+
+
+def test_a_parked_robot_scores_zero_and_straight_driving_scores_above_it():
+    cfg = dataclasses.replace(ValidationConfig(), opponents=["still", "pursuit"], **QUICK)
+    validator = Validator(cfg, _game())
+    parked = validator(_parked(), None)
+    assert parked["validation/score"] == 0.0
+    assert set(parked) == {
+        "validation/vs_still/success_rate",
+        "validation/vs_pursuit/success_rate",
+        "validation/circle/success_rate",
+        "validation/score",
+    }
+    cfg = dataclasses.replace(cfg, opponents=["still"], scenes=[], episodes=8, time_limit=12.0)
+    straight = Validator(cfg, _game())(straight_controller(), None)
+    # Goals 4-5.5 m away at 1 m/s: driving straight arrives unless a standing adversary is in the way.
+    assert straight["validation/score"] > 0.3
+
+
+def test_validation_is_seeded_and_leaves_the_training_rng_alone():
+    cfg = dataclasses.replace(ValidationConfig(), **QUICK)
+    validator = Validator(cfg, _game())
+    torch.manual_seed(5)
+    before = torch.get_rng_state()
+    first = validator(straight_controller(), None)
+    assert torch.equal(torch.get_rng_state(), before)
+    assert validator(straight_controller(), None) == first
+
+
+def test_trainer_keeps_the_best_validated_iteration(tmp_path):
+    cfg = tiny_config(
+        "iterations=3",
+        "validation.every=1",
+        "validation.start_tau=0",
+        "validation.episodes=1",
+        "validation.scene_episodes=1",
+        "validation.time_limit=2",
+    )
+    trainer = Trainer(cfg, tmp_path)
+    summary = trainer.run()
+    scored = [(h["iteration"], h["validation/score"]) for h in trainer.history if "validation/score" in h]
+    assert [i for i, _ in scored] == [1, 2, 3]
+    best_iteration, best_score = max(scored, key=lambda x: (x[1], -x[0]))
+    assert summary["best"]["iteration"] == best_iteration
+    assert summary["best"]["score"] == pytest.approx(best_score)
+    best = load_checkpoint(tmp_path / "checkpoints" / "best.pt")
+    assert best["iteration"] == best_iteration
+    assert load_checkpoint(tmp_path / "best_policy.pt")["modules"].keys() == {
+        "navigator_actor",
+        "adversary_actor",
+    }
+    # The record survives a resume.
+    resumed = Trainer(tiny_config(f"resume={tmp_path / 'checkpoints' / 'last.pt'}"), tmp_path / "r")
+    assert resumed.best == trainer.best
+
+
+def test_validation_does_not_change_what_is_trained(tmp_path):
+    plain = Trainer(tiny_config(), tmp_path / "plain")
+    plain.run()
+    validated = Trainer(
+        tiny_config(
+            "validation.every=1", "validation.start_tau=0", "validation.episodes=1", "validation.time_limit=2"
+        ),
+        tmp_path / "v",
+    )
+    validated.run()
+    assert validated.best is not None
+    for name, module in plain.modules.items():
+        for a, b in zip(module.state_dict().values(), validated.modules[name].state_dict().values()):
+            assert torch.equal(a, b), name
+
+
+def test_validation_waits_for_start_tau(tmp_path):
+    summary = Trainer(tiny_config("validation.every=1", "validation.episodes=1"), tmp_path).run()
+    # tau stays 0 in the tiny discrete run: never validated, no best.pt.
+    assert summary["best"] is None and not (tmp_path / "checkpoints" / "best.pt").exists()
