@@ -29,10 +29,10 @@ validation:
   start_tau: 1.0
   opponents: [pursuit, lead, blocker, still]   # scripted strategies, or learned (the run's own)
   max_speed: 1.0      # m/s of the validation adversaries at tau = 1 (null: v_max at tau = 1)
-  episodes: 16        # per opponent and paradigm
+  episodes: 48        # per opponent and paradigm
   scenes: [circle]    # multi-robot layouts: swap6, circle, random
   scene_navigators: 8
-  scene_episodes: 8
+  scene_episodes: 32
   scene_jitter: 0.1   # m on each scene start (fixed layouts would replay one episode)
   time_limit: 25.0    # s
   seed: 31337

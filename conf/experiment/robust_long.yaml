@@ -12,3 +12,8 @@ name: robust_long
 iterations: 600
 schedule:
   horizon: 400
+# Checkpoint selection (session 6): the score of the last iteration swings by 10+ points on the
+# multi-robot circle between neighbouring snapshots (seed 1: 64-93% over iterations 400-600), so
+# the run keeps the best validated iteration as best_policy.pt (what ships) beside policy.pt.
+validation:
+  every: 25

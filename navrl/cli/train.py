@@ -43,6 +43,11 @@ def main(cfg: DictConfig) -> float:
         f"{summary['frames']:,} frames in {summary['wall_s']:.0f} s "
         f"({summary['mean_frames_per_s']:,.0f} frames/s)"
     )
+    best = summary.get("best")
+    if best:
+        print(
+            f"selected: iteration {best['iteration']} (validation score {best['score']:.1%}) -> {best['policy']}"
+        )
     if ev is None:  # eval_episodes=0: no final evaluation
         print(f"run dir: {run_dir}\n{json.dumps({'final_tau': summary['final_tau']})}")
         return float("nan")

@@ -125,10 +125,10 @@ class ValidationConfig:
     # (SCRIPTED_STRATEGIES) or "learned" (the run's own adversaries, a moving target).
     opponents: list[str] = field(default_factory=lambda: ["pursuit", "lead", "blocker", "still"])
     max_speed: float | None = 1.0  # m/s of the validation adversaries at tau = 1 (null: v_max(1))
-    episodes: int = 16  # per opponent and paradigm
+    episodes: int = 48  # per opponent and paradigm
     scenes: list[str] = field(default_factory=lambda: ["circle"])  # multi-robot layouts, no adversaries
     scene_navigators: int = 8  # robots per circle/random scene (swap6 has 6)
-    scene_episodes: int = 8
+    scene_episodes: int = 32
     scene_jitter: float = 0.1  # m, uniform on each scene start (as navrl-eval start_jitter)
     time_limit: float = 25.0  # simulated seconds before a validation episode times out
     seed: int = 31337  # its own episodes: not the suite's, not the final evaluation's
