@@ -45,9 +45,8 @@ def main(cfg: DictConfig) -> float:
     )
     best = summary.get("best")
     if best:
-        print(
-            f"selected: iteration {best['iteration']} (validation score {best['score']:.1%}) -> {best['policy']}"
-        )
+        score = f"validation score {best['score']:.1%}"
+        print(f"selected: iteration {best['iteration']} ({score}) -> {best['policy']}")
     if ev is None:  # eval_episodes=0: no final evaluation
         print(f"run dir: {run_dir}\n{json.dumps({'final_tau': summary['final_tau']})}")
         return float("nan")
