@@ -12,8 +12,11 @@ name: robust_long
 iterations: 600
 schedule:
   horizon: 400
-# Checkpoint selection (session 6): the score of the last iteration swings by 10+ points on the
-# multi-robot circle between neighbouring snapshots (seed 1: 64-93% over iterations 400-600), so
-# the run keeps the best validated iteration as best_policy.pt (what ships) beside policy.pt.
+# Checkpoint selection (session 6): the multi-robot scenes swing by 10+ points between
+# neighbouring snapshots (seed 1, circle: 60-93% over iterations 225-600) while the adversary sets
+# move a few points, so the run keeps the best validated iteration as best_policy.pt (what ships)
+# beside policy.pt. Seed 1 selected by hand this way: circle 94.6% vs 79.2% for the last iteration,
+# swap6 94.4% vs 90.1%, suite mean 43% vs 44%.
 validation:
   every: 25
+  scenes: [swap6, circle]
