@@ -3,6 +3,7 @@ allowed range, no traceback (benchmarks/fuzz_inputs.py runs 10k; a sample runs h
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
@@ -39,7 +40,10 @@ def test_fast_composition_equals_hydra_compose():
         fast = OmegaConf.to_container(compose_fast(file, overrides, cache), resolve=False)
         # Unresolved: an override may be an interpolation that only fails once resolved.
         full_d = {k: v for k, v in OmegaConf.to_container(full, resolve=False).items() if k != "hydra"}
-        assert fast == full_d, overrides
+        # Compared as JSON text: a fuzzed nan value is equal to itself there (nan != nan in Python).
+        assert json.dumps(fast, sort_keys=True, default=str) == json.dumps(
+            full_d, sort_keys=True, default=str
+        ), overrides
         compared += 1
     assert compared > 10
 
