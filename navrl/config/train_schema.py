@@ -130,7 +130,8 @@ class ValidationConfig:
     scene_navigators: int = 8  # robots per circle/random scene (swap6 has 6)
     scene_episodes: int = 32
     scene_jitter: float = 0.1  # m, uniform on each scene start (as navrl-eval start_jitter)
-    time_limit: float = 25.0  # simulated seconds before a validation episode times out
+    time_limit: float = 25.0  # simulated seconds before an adversarial validation episode times out
+    scene_time_limit: float = 60.0  # the same for the multi-robot scenes (as navrl-eval's time_limit)
     seed: int = 31337  # its own episodes: not the suite's, not the final evaluation's
 
 
@@ -331,5 +332,7 @@ def validate_validation(v: ValidationConfig, prefix: str = "validation") -> None
             fail(f"{prefix}.{key}", value, f"an integer >= {low}")
     if not (math.isfinite(v.scene_jitter) and v.scene_jitter >= 0):
         fail(f"{prefix}.scene_jitter", v.scene_jitter, "[0, inf) m")
-    if not (math.isfinite(v.time_limit) and v.time_limit > 0):
-        fail(f"{prefix}.time_limit", v.time_limit, "(0, inf) s")
+    for key in ("time_limit", "scene_time_limit"):
+        value = getattr(v, key)
+        if not (math.isfinite(value) and value > 0):
+            fail(f"{prefix}.{key}", value, "(0, inf) s")

@@ -54,8 +54,12 @@ class Validator:
         for layout in cfg.scenes:
             n = SCENE_NAVIGATORS.get(layout, cfg.scene_navigators)
             scenario = ScenarioConfig(name=layout, layout=layout, n_navigators=n, n_adversaries=0)
+            scene_steps = max(1, math.ceil(cfg.scene_time_limit / game.env.dt - 1e-9))
+            scene_env = dataclasses.replace(env, max_steps=scene_steps)
             try:
-                self.scenes[layout] = validate(dataclasses.replace(self.game, scenario=scenario))
+                self.scenes[layout] = validate(
+                    dataclasses.replace(self.game, env=scene_env, scenario=scenario)
+                )
                 state = NavigationGame(dataclasses.replace(self.scenes[layout], num_envs=1)).reset()["state"]
             except (ConfigError, LayoutError) as err:
                 fail("validation.scene_navigators", n, f"a {layout} scene the arena holds ({err})")

@@ -47,6 +47,7 @@ def _parked():
         ("validation.episodes=0", "validation.episodes"),
         ("validation.scene_jitter=-0.1", "validation.scene_jitter"),
         ("validation.time_limit=0", "validation.time_limit"),
+        ("validation.scene_time_limit=-1", "validation.scene_time_limit"),
     ],
 )
 def test_bad_validation_values_name_their_key(override, key):
