@@ -16,6 +16,7 @@ env:
     n_frames: 3
     noise_std: 0.0
     dropout: 0.0
+    cull: true
   aggressiveness:
     max_speed:
     - 0.0
@@ -105,6 +106,7 @@ algo:
   max_grad_norm: 0.5
   normalize_advantage: true
   train_adversaries: true
+  max_nonfinite_updates: 10
 model:
   conv_channels: 32
   conv1_kernel: 5
@@ -139,10 +141,10 @@ logger:
   backend: csv
   project: navrl
   log_every: 1
-name: robust
-seed: 0
+name: robust_long
+seed: 1
 iterations: 600
-checkpoint_every: 10
+checkpoint_every: 25
 eval_episodes: 200
 resume: null
 threads: 0

@@ -1,5 +1,4 @@
-- experiment=robust
+- experiment=robust_long
 - schedule=sigmoid
-- iterations=600
-- schedule.horizon=400
-- seed=0
+- seed=1
+- checkpoint_every=25

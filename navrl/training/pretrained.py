@@ -19,14 +19,16 @@ PRETRAINED_DIR = Path(__file__).resolve().parents[1] / "pretrained"
 
 def ship(run_dir: str | Path, name: str, dest: str | Path = PRETRAINED_DIR) -> list[Path]:
     """Copies a finished run's actors, config, overrides, summary and curves into ``dest`` as
-    ``<name>.*`` (what ``navrl/pretrained`` holds; actors only, no critics or optimisers)."""
+    ``<name>.*`` (what ``navrl/pretrained`` holds; actors only, no critics or optimisers). The
+    actors are the selected iteration's (``best_policy.pt``, see ``validation``) when the run has one."""
     import csv
     import shutil
 
     run_dir, dest = Path(run_dir), Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     out = [dest / f"{name}.pt"]
-    shutil.copyfile(run_dir / "policy.pt", out[0])
+    best = run_dir / "best_policy.pt"
+    shutil.copyfile(best if best.is_file() else run_dir / "policy.pt", out[0])
     for src, suffix in (
         (".hydra/config.yaml", ".config.yaml"),
         (".hydra/overrides.yaml", ".overrides.yaml"),

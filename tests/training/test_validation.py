@@ -20,7 +20,7 @@ from navrl.training.checkpoint import load_checkpoint
 from navrl.training.validation import RowOpponents, Validator
 from tests.training.conftest import tiny_config
 
-QUICK = dict(episodes=2, scene_episodes=2, time_limit=3.0)
+QUICK = dict(episodes=2, scene_episodes=2, time_limit=3.0, scene_time_limit=3.0)
 
 
 def _game(*overrides: str):
@@ -123,6 +123,7 @@ def test_trainer_keeps_the_best_validated_iteration(tmp_path):
         "validation.episodes=1",
         "validation.scene_episodes=1",
         "validation.time_limit=2",
+        "validation.scene_time_limit=2",
     )
     trainer = Trainer(cfg, tmp_path)
     summary = trainer.run()
@@ -147,7 +148,11 @@ def test_validation_does_not_change_what_is_trained(tmp_path):
     plain.run()
     validated = Trainer(
         tiny_config(
-            "validation.every=1", "validation.start_tau=0", "validation.episodes=1", "validation.time_limit=2"
+            "validation.every=1",
+            "validation.start_tau=0",
+            "validation.episodes=1",
+            "validation.time_limit=2",
+            "validation.scene_time_limit=2",
         ),
         tmp_path / "v",
     )
@@ -162,3 +167,18 @@ def test_validation_waits_for_start_tau(tmp_path):
     summary = Trainer(tiny_config("validation.every=1", "validation.episodes=1"), tmp_path).run()
     # tau stays 0 in the tiny discrete run: never validated, no best.pt.
     assert summary["best"] is None and not (tmp_path / "checkpoints" / "best.pt").exists()
+
+
+def test_ship_takes_the_selected_iteration(tmp_path):
+    from navrl.training.pretrained import ship
+
+    cfg = tiny_config(
+        "validation.every=1",
+        "validation.start_tau=0",
+        "validation.episodes=1",
+        "validation.time_limit=2",
+        "validation.scene_time_limit=2",
+    )
+    Trainer(cfg, tmp_path).run()
+    (shipped,) = [p for p in ship(tmp_path, "tiny", tmp_path / "ship") if p.suffix == ".pt"]
+    assert shipped.read_bytes() == (tmp_path / "best_policy.pt").read_bytes()
