@@ -59,6 +59,12 @@ def main(cfg: DictConfig) -> float:
         f"vs tau=1: collision {ev['collision_rate']:.1%}  timeout {ev['timeout_rate']:.1%}  "
         f"aborted by adversaries {ev['aborted_rate']:.1%}"
     )
+    best_ev = summary.get("best_eval_tau1")
+    if best_ev:
+        print(
+            f"selected iteration: {summary['best_eval_tau0']['success_rate']:.1%} vs tau=0, "
+            f"{best_ev['success_rate']:.1%} vs tau=1 (best_policy.pt)"
+        )
     print(f"run dir: {run_dir}\n{json.dumps({'final_tau': summary['final_tau']})}")
     return float(ev["success_rate"])
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 import math
@@ -263,22 +264,19 @@ class Trainer:
 
     def summarize(self, wall_s: float) -> dict[str, Any]:
         """Evaluates the trained navigator against tau=1 adversaries (or its scenario) and
-        collects the run's figures (``eval_episodes`` = 0 skips the evaluation)."""
+        collects the run's figures (``eval_episodes`` = 0 skips the evaluation). With a selected
+        iteration (``validation``) its actors are evaluated too (``best_eval_tau*``)."""
         adversary = self.modules.get("adversary_actor")
-        game = dataclasses.replace(self.cfg.game(), device=str(self.device))  # next to the models
-        results = {
-            tau: evaluate_policy(
-                game,
-                self.navigator,
-                adversary,
-                tau=tau,
-                episodes_per_paradigm=self.cfg.eval_episodes,
-                seed=self.cfg.seed + 777,
-            )
-            if self.cfg.eval_episodes > 0
-            else None
-            for tau in (0.0, 1.0)
-        }
+        results = self._evaluate(self.navigator, adversary)
+        best_results = {0.0: None, 1.0: None}
+        if self.best is not None and self.cfg.eval_episodes > 0:
+            actors = load_checkpoint(self.run_dir / "best_policy.pt")["modules"]
+            navigator = copy.deepcopy(self.navigator)
+            navigator.load_state_dict(actors["navigator_actor"])
+            best_adversary = copy.deepcopy(adversary) if adversary is not None else None
+            if best_adversary is not None:
+                best_adversary.load_state_dict(actors["adversary_actor"])
+            best_results = self._evaluate(navigator, best_adversary)
         fps = [h["frames_per_s"] for h in self.history]
         return {
             "name": self.cfg.name,
@@ -292,6 +290,25 @@ class Trainer:
             "eval_tau1": results[1.0],
             "last_train_success_rate": self.history[-1].get("success_rate") if self.history else None,
             "best": self._best_summary(),
+            "best_eval_tau0": best_results[0.0],
+            "best_eval_tau1": best_results[1.0],
+        }
+
+    def _evaluate(self, navigator, adversary) -> dict[float, dict[str, float] | None]:
+        """``{tau: evaluate_policy(...)}`` for tau 0 and 1 on the final-evaluation seeds."""
+        game = dataclasses.replace(self.cfg.game(), device=str(self.device))  # next to the models
+        return {
+            tau: evaluate_policy(
+                game,
+                navigator,
+                adversary,
+                tau=tau,
+                episodes_per_paradigm=self.cfg.eval_episodes,
+                seed=self.cfg.seed + 777,
+            )
+            if self.cfg.eval_episodes > 0
+            else None
+            for tau in (0.0, 1.0)
         }
 
     def _best_summary(self) -> dict[str, Any] | None:

@@ -132,6 +132,9 @@ def test_trainer_keeps_the_best_validated_iteration(tmp_path):
     best_iteration, best_score = max(scored, key=lambda x: (x[1], -x[0]))
     assert summary["best"]["iteration"] == best_iteration
     assert summary["best"]["score"] == pytest.approx(best_score)
+    # The selected actors are evaluated on the final evaluation's episodes too.
+    assert 0.0 <= summary["best_eval_tau1"]["success_rate"] <= 1.0
+    assert summary["best_eval_tau0"].keys() == summary["eval_tau0"].keys()
     best = load_checkpoint(tmp_path / "checkpoints" / "best.pt")
     assert best["iteration"] == best_iteration
     assert load_checkpoint(tmp_path / "best_policy.pt")["modules"].keys() == {
