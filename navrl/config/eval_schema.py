@@ -8,7 +8,7 @@ from typing import Any
 
 from hydra.core.config_store import ConfigStore
 
-from navrl.config.schema import SCRIPTED_STRATEGIES, EnvConfig, fail, validate_env, validated_once
+from navrl.config.schema import SCRIPTED_STRATEGIES, EnvConfig, fail, steps_in, validate_env, validated_once
 
 # Adversary drivers that need no checkpoint: zero action, chase the protagonist in a straight line,
 # or a scripted strategy with exact positions (navrl/game/scripted.py) at the row's v_max(tau).
@@ -56,7 +56,7 @@ class EvalConfig:
     @property
     def max_steps(self) -> int:
         """The time limit in env steps."""
-        return max(1, math.ceil(self.time_limit / self.env.dt - 1e-9))
+        return steps_in(self.time_limit, self.env.dt)
 
 
 @validated_once

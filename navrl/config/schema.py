@@ -106,6 +106,9 @@ class LidarConfig:
 
 # LidarConfig fields that model the sensor's imperfections, not the layout a policy reads.
 LIDAR_NOISE_KEYS = ("noise_std", "dropout")
+# LidarConfig fields that choose between ray casters with bit-identical readings
+# (tests/sim/test_lidar_cull.py): neither what a policy reads nor what a result depends on.
+LIDAR_RESULT_NEUTRAL_KEYS = ("cull",)
 
 
 @dataclass
@@ -233,6 +236,11 @@ class GameConfig:
     num_envs: int = 64
     device: str = "cpu"
     seed: int = 0
+
+
+def steps_in(seconds: float, dt: float) -> int:
+    """A time limit (s) in env steps of ``dt`` s: at least 1, a whole step counted once."""
+    return max(1, math.ceil(seconds / dt - 1e-9))
 
 
 def fail(key: str, value: Any, allowed: str) -> None:

@@ -18,6 +18,7 @@ from navrl.baselines import available_controllers, make_controller, straight_to_
 from navrl.config.eval_schema import SCRIPTED_ADVERSARIES
 from navrl.config.schema import (
     LIDAR_NOISE_KEYS,
+    LIDAR_RESULT_NEUTRAL_KEYS,
     SCRIPTED_STRATEGIES,
     ConfigError,
     EnvConfig,
@@ -109,7 +110,8 @@ def _load(name: str) -> dict[str, nn.Module]:
 def _layout(lidar: LidarConfig) -> LidarConfig:
     """The LIDAR settings that shape what a policy reads (beams, range, frames), noise zeroed and
     the cull left out (both ray casters read the same)."""
-    return dataclasses.replace(lidar, cull=True, **{key: 0.0 for key in LIDAR_NOISE_KEYS})
+    neutral = {key: getattr(LidarConfig(), key) for key in LIDAR_RESULT_NEUTRAL_KEYS}
+    return dataclasses.replace(lidar, **neutral, **{key: 0.0 for key in LIDAR_NOISE_KEYS})
 
 
 def check_sensors(name: str, env: EnvConfig) -> None:

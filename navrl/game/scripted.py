@@ -70,6 +70,12 @@ def intercept_point(
     return target + target_velocity * t[..., None]
 
 
+def pick_per_row(commands: Tensor, column: Tensor) -> Tensor:
+    """Each row's own strategy: commands ``[B, M, S, 2]``, column ``[B]`` (long) -> ``[B, M, 2]``."""
+    pick = column[..., None, None, None].expand(*commands.shape[:-2], 1, 2)
+    return commands.gather(-2, pick).squeeze(-2)
+
+
 class ScriptedAdversary(TensorDictModuleBase):
     """Every adversary of every row plays one scripted strategy (or, with ``strategy=None``, the
     strategy coded in ``("state", "opponent")``: 1 + its index in SCRIPTED_STRATEGIES; 0 rows get
@@ -151,10 +157,8 @@ class ScriptedAdversary(TensorDictModuleBase):
         if self.strategy is not None:
             action = self.commands(td["state"], (self.strategy,))[..., 0, :]
         else:
-            every = self.commands(td["state"])
             code = (td["state", "opponent"].squeeze(-1) - 1).clamp_min(0)  # [B]
-            pick = code[..., None, None, None].expand(*every.shape[:-2], 1, 2)
-            action = every.gather(-2, pick).squeeze(-2)
+            action = pick_per_row(self.commands(td["state"]), code)
         td.set((ADV, "action"), action)
         return td
 

@@ -258,7 +258,26 @@ def circle(half_size: Tensor, radius: float) -> tuple[Tensor, Tensor]:
     a = torch.arange(n, dtype=half_size.dtype, device=half_size.device) * (2 * math.pi / n)
     start = radius * torch.stack((torch.cos(a), torch.sin(a)), -1)
     pose = torch.cat((start, wrap_angle(a + math.pi)[:, None]), -1)
-    return pose.expand(b, -1, -1).clone(), (-start).expand(b, -1, -1).clone()
+    pose = pose.expand(b, -1, -1).clone()
+    if n >= 2:
+        # Neighbours on the circle are the closest pairs: none of them may start overlapping.
+        nxt = pose.roll(-1, dims=1)
+        box, box_next = square_half(half_size), square_half(half_size.roll(-1, dims=1))
+        hit = boxes_overlap(
+            pose[..., None, :2],
+            pose[..., None, 2],
+            box[..., None, :],
+            nxt[..., None, :2],
+            nxt[..., None, 2],
+            box_next[..., None, :],
+        )
+        if bool(hit.any()):
+            raise LayoutError(
+                f"a circle of radius {radius} m cannot hold {n} robots of side "
+                f"{2 * float(half_size.max()):.2f} m without overlapping starts: raise"
+                " scenario.circle_radius or lower scenario.n_navigators"
+            )
+    return pose, (-start).expand(b, -1, -1).clone()
 
 
 def sample_random(

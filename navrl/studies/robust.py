@@ -26,7 +26,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from navrl.config.schema import ConfigError
+from navrl.config.schema import LIDAR_RESULT_NEUTRAL_KEYS, ConfigError
 from navrl.config.study_schema import AdversarySet, StudyConfig
 from navrl.evaluation.metrics import wilson_interval
 from navrl.evaluation.report import evaluated_record, json_safe, label
@@ -71,9 +71,9 @@ def _fingerprint(name: str) -> str:
     return name
 
 
-# Env keys that choose between implementations with bit-identical results (tests/sim/test_lidar_cull.py):
-# left out of the cell key, so that switching them keeps every cached cell.
-RESULT_NEUTRAL_ENV_KEYS = (("lidar", "cull"),)
+# Env keys that choose between implementations with bit-identical results: left out of the cell
+# key, so that switching them keeps every cached cell.
+RESULT_NEUTRAL_ENV_KEYS = tuple(("lidar", key) for key in LIDAR_RESULT_NEUTRAL_KEYS)
 
 
 def result_relevant_env(cfg: StudyConfig) -> dict[str, Any]:

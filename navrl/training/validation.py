@@ -14,19 +14,17 @@ with validation trains exactly the weights of the same run without it.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-from navrl.config.schema import ConfigError, GameConfig, ScenarioConfig, fail, validate
+from navrl.config.schema import ConfigError, GameConfig, ScenarioConfig, fail, steps_in, validate
 from navrl.config.train_schema import ValidationConfig
 from navrl.game import NavigationGame
 from navrl.game.outcomes import SUCCESS
-from navrl.game.scripted import ADV, STATE_KEYS, ScriptedAdversary
-from navrl.sim.geometry import boxes_overlap, square_half
+from navrl.game.scripted import ADV, STATE_KEYS, ScriptedAdversary, pick_per_row
 from navrl.sim.layouts import LayoutError
 from navrl.training.evaluate import run_episodes
 
@@ -39,9 +37,8 @@ class Validator:
 
     def __init__(self, cfg: ValidationConfig, game: GameConfig) -> None:
         self.cfg = cfg
-        steps = max(1, math.ceil(cfg.time_limit / game.env.dt - 1e-9))
         # Small batches, built afresh each time: compiling them would cost more than it saves.
-        env = dataclasses.replace(game.env, max_steps=steps, compile=False)
+        env = dataclasses.replace(game.env, max_steps=steps_in(cfg.time_limit, game.env.dt), compile=False)
         self.game = dataclasses.replace(game, env=env, seed=cfg.seed)
         agg = env.aggressiveness
         speed = agg.max_speed if cfg.max_speed is None else [agg.max_speed[0], float(cfg.max_speed)]
@@ -49,27 +46,18 @@ class Validator:
             self.game,
             env=dataclasses.replace(env, aggressiveness=dataclasses.replace(agg, max_speed=speed)),
         )
-        # Built and checked once: a scene too crowded for the arena fails here, at start-up.
+        # Built and placed once (one probe row): a scene the arena cannot hold fails at start-up.
+        scene_env = dataclasses.replace(env, max_steps=steps_in(cfg.scene_time_limit, game.env.dt))
         self.scenes: dict[str, GameConfig] = {}
         for layout in cfg.scenes:
             n = SCENE_NAVIGATORS.get(layout, cfg.scene_navigators)
             scenario = ScenarioConfig(name=layout, layout=layout, n_navigators=n, n_adversaries=0)
-            scene_steps = max(1, math.ceil(cfg.scene_time_limit / game.env.dt - 1e-9))
-            scene_env = dataclasses.replace(env, max_steps=scene_steps)
             try:
-                self.scenes[layout] = validate(
-                    dataclasses.replace(self.game, env=scene_env, scenario=scenario)
-                )
-                state = NavigationGame(dataclasses.replace(self.scenes[layout], num_envs=1)).reset()["state"]
+                scene = validate(dataclasses.replace(self.game, env=scene_env, scenario=scenario))
+                NavigationGame(dataclasses.replace(scene, num_envs=1)).reset()
             except (ConfigError, LayoutError) as err:
                 fail("validation.scene_navigators", n, f"a {layout} scene the arena holds ({err})")
-            xy, th, box = state["pose"][0, :, :2], state["pose"][0, :, 2], square_half(state["half_size"][0])
-            if (boxes_overlap(xy, th, box, xy, th, box) & ~torch.eye(n, dtype=torch.bool)).any():
-                fail("validation.scene_navigators", n, f"a count whose {layout} starts do not overlap")
-
-    def entries(self) -> list[str]:
-        """The names of the slice's entries, in score order."""
-        return [f"vs_{o}" for o in self.cfg.opponents] + list(self.cfg.scenes)
+            self.scenes[layout] = scene
 
     @torch.no_grad()
     def __call__(
@@ -128,7 +116,5 @@ class RowOpponents(TensorDictModuleBase):
                 learned = self.learned(td.clone(False)).get((ADV, "action"))
             every.append(learned[..., None, :])
         every = torch.cat([e.to(every[0].dtype) for e in every], dim=-2)  # [B, M, S, 2]
-        column = self.column.to(every.device)
-        pick = column[:, None, None, None].expand(-1, every.shape[1], 1, 2)
-        td.set((ADV, "action"), every.gather(-2, pick).squeeze(-2))
+        td.set((ADV, "action"), pick_per_row(every, self.column.to(every.device)))
         return td
