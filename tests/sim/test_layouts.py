@@ -345,5 +345,5 @@ def test_sample_random_spacing_and_ranges():
 def test_a_circle_too_small_for_its_robots_is_a_layout_error():
     # 0.2 m robots, 4 m radius: 100 fit (neighbours 0.25 m apart), 200 would start overlapping.
     circle(torch.full((1, 100), 0.1), 4.0)
-    with pytest.raises(LayoutError, match="circle of radius 4.0 m cannot hold 200 robots"):
+    with pytest.raises(LayoutError, match=r"circle of radius 4\.0 m cannot hold 200 robots"):
         circle(torch.full((1, 200), 0.1), 4.0)
