@@ -138,9 +138,9 @@ class RewardConfig:
 ADVERSARY_CRASH_RULES = ("remove", "end_row")
 # Hand-written adversary strategies (navrl/game/scripted.py); a row's ("state", "opponent") code is
 # 0 for the learned adversaries and 1 + the strategy's index here for a scripted one.
-SCRIPTED_STRATEGIES = ("pursuit", "lead", "blocker", "still")
-# What training rows draw from by default (``still``, people standing in the way, is opt-in so that
-# experiment=robust reproduces the shipped navrl_robust).
+SCRIPTED_STRATEGIES = ("pursuit", "lead", "blocker", "still", "walker")
+# What training rows draw from by default (``still``, people standing in the way, and ``walker``,
+# traffic that ignores the robot, are opt-in so that experiment=robust reproduces navrl_robust).
 DEFAULT_TRAINING_STRATEGIES = ("pursuit", "lead", "blocker")
 
 

@@ -180,7 +180,7 @@ class _Chase(nn.Module):
 
 def build_adversary(name: str, game: GameConfig, deterministic: bool = False) -> TensorDictModuleBase:
     """A driver writing ``("adversary", "action")`` [B, M, 2]: ``still``, ``straight``, a scripted
-    strategy (``pursuit``, ``lead``, ``blocker``) or a policy."""
+    strategy (``pursuit``, ``lead``, ``blocker``, ``walker``) or a policy."""
     if name == "still":
         return TensorDictModule(
             _Still(), in_keys=[(ADV, "observation", "velocity")], out_keys=[(ADV, "action")]

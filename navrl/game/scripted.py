@@ -11,6 +11,10 @@ Strategies (agents ordered navigators first; the protagonist is agent 0):
 - ``blocker``: a goalkeeper line, each adversary holds a point on the protagonist-goal line
   ``guard_distance`` from the goal (spread ``guard_spacing`` sideways), and charges the protagonist
   once it comes within ``charge_radius``.
+- ``still``: a person standing in the way.
+- ``walker``: crossing traffic that ignores the robot: it walks straight on along the heading it
+  has (omega 0). Adversaries start facing the protagonist's start, so walkers converge on where the
+  robot was, from the paradigm's directions, as other robots converge on the centre of a circle swap.
 
 Every strategy drives at ``v_max(tau)`` of the row (the env clips to it anyway); training rows
 scale that by ``speed_scale`` drawn per row (``("state", "opponent_draw")``).
@@ -149,7 +153,10 @@ class ScriptedAdversary(TensorDictModuleBase):
         def still() -> Tensor:  # a person standing in the way
             return adv.new_zeros(*adv.shape[:-1], 2)
 
-        by_name = {"pursuit": pursuit, "lead": lead, "blocker": blocker, "still": still}
+        def walker() -> Tensor:  # crossing traffic: straight on, whatever the robot does
+            return torch.stack((speed, torch.zeros_like(speed)), -1)
+
+        by_name = {"pursuit": pursuit, "lead": lead, "blocker": blocker, "still": still, "walker": walker}
         return torch.stack([by_name[s]() for s in strategies], dim=-2)
 
     def forward(self, td: TensorDictBase) -> TensorDictBase:

@@ -210,3 +210,30 @@ def test_still_opponents_stand_where_they_were_placed():
     moved = (td["state", "pose"][:, 1:, :2] - start).norm(dim=-1)
     active = td["state", "active"][:, 1:]
     assert moved[active].max() < 1e-6  # every scripted row overrode the learned command with (0, 0)
+
+
+def test_walkers_cross_where_the_robot_started_and_ignore_it():
+    env = NavigationGame(_game(scripted_fraction=1.0, strategies=["walker"], speed_scale=[1.0, 1.0]))
+    td = env.reset()
+    robot_start = td["state", "pose"][:, :1, :2].clone()
+    adv = td["state", "pose"][:, 1:].clone()
+    mix = OpponentMix(env.cfg.env)
+    passed = torch.zeros(adv.shape[:-1], dtype=torch.bool)
+    for _ in range(12):
+        want = torch.full((*adv.shape[:-2], adv.shape[-2], 2), 0.3)  # a learned actor's: overridden
+        td.set((ADV, "action"), want)
+        td.set(("navigator", "action"), torch.tensor([0.0, 1.0]).expand(*adv.shape[:-2], 1, 2))
+        td = env.step(mix(td))["next"]
+        pose = td["state", "pose"][:, 1:]
+        active = td["state", "active"][:, 1:]
+        # Straight on: the heading never changes and the walker stays on its start line.
+        assert torch.allclose(pose[..., 2][active], adv[..., 2][active], atol=1e-5)
+        ahead = pose[..., :2] - adv[..., :2]
+        cross = ahead[..., 0] * adv[..., 2].sin() - ahead[..., 1] * adv[..., 2].cos()
+        assert cross[active].abs().max() < 1e-4
+        to_start = (robot_start - adv[..., :2]).norm(dim=-1)
+        passed |= active & (ahead.norm(dim=-1) > to_start - 0.2)
+    # v = v_max(0.8) = 1.2 m/s (speed_scale 1) whatever the learned actor or the spinning robot did,
+    # so in 1.2 s some walkers reach the robot's start point (it spins in place: they hit it).
+    assert td["state", "velocity"][:, 1:, 0][td["state", "active"][:, 1:]].sub(1.2).abs().max() < 1e-4
+    assert passed.any()
