@@ -34,7 +34,7 @@ from navrl.training.frozen import FrozenNavigator
 from navrl.training.loggers import make_logger
 from navrl.training.metrics import batch_metrics
 from navrl.training.plots import plot_training_curves
-from navrl.training.ppo import PPOLearner
+from navrl.training.ppo import PPOLearner, UpdateAbandoned
 from navrl.training.signals import StopRequest
 from navrl.training.validation import Validator
 
@@ -139,9 +139,11 @@ class Trainer:
     def run(self) -> dict[str, Any]:
         """Trains until ``cfg.iterations``; returns the final summary (also written to summary.json).
 
-        SIGTERM or SIGINT (a scheduler's preemption, ``docker stop``, Ctrl-C) ends the run after
-        the current iteration: ``checkpoints/last.pt`` is written and the summary says
-        ``interrupted`` (no final evaluation); a second signal stops at once. NaN/inf updates:
+        SIGTERM or SIGINT (a scheduler's preemption, ``docker stop``, Ctrl-C) ends the run at the
+        last whole iteration: an update in flight is abandoned (weights, optimisers and RNGs go
+        back to where the iteration began; its batch is collected again on resume), a due
+        validation is left for the resumed run, ``checkpoints/last.pt`` is written and the summary
+        says ``interrupted`` (no final evaluation); a second signal stops at once. NaN/inf updates:
         see PPOLearner (NonFiniteUpdateError leaves the last checkpoint untouched)."""
         cfg = self.cfg
         remaining = cfg.iterations - self.iteration
@@ -149,6 +151,8 @@ class Trainer:
         start = time.perf_counter()
         stop = StopRequest()
         last = self.run_dir / "checkpoints" / "last.pt"
+        if self._validation_pending():
+            self._validate(logger)  # a stopped run leaves its due validation to the resumed one
         if remaining > 0:
             collector = self._collector(remaining)
             bar = tqdm(total=cfg.iterations, initial=self.iteration, desc="training", unit="it")
@@ -156,8 +160,10 @@ class Trainer:
                 with stop.on_signals():
                     tick = time.perf_counter()
                     for data in stop.until_requested(collector):
-                        self._iterate(collector, data, tick, logger, bar)
-                        self._validate(logger)
+                        if not self._iterate(collector, data, tick, logger, bar, stop):
+                            break
+                        if not stop.requested:
+                            self._validate(logger)
                         if self.iteration % cfg.checkpoint_every == 0 or self.iteration >= cfg.iterations:
                             self.save(last)
                         tick = time.perf_counter()
@@ -180,15 +186,24 @@ class Trainer:
             plot_training_curves(self.history, self.run_dir / "curves.png", title=self.cfg.name)
         return summary
 
-    def _iterate(self, collector, data, tick: float, logger, bar) -> None:
-        """One PPO iteration on a collected batch: advantages, update, counters, tau, logs."""
+    def _iterate(self, collector, data, tick: float, logger, bar, stop: StopRequest | None = None) -> bool:
+        """One PPO iteration on a collected batch: advantages, update, counters, tau, logs.
+        Returns False (and leaves the trainer as it was) when ``stop`` was requested mid-update."""
         cfg = self.cfg
         collected = time.perf_counter()
+        if stop is not None and stop.requested:
+            return False
         data = flatten_batch(data).to(self.device)
         stats = batch_metrics(data)
         stats |= self.learner.compute_advantages(data)
         advantaged = time.perf_counter()
-        stats |= self.learner.update(data, self.generator)
+        before = self._learning_state()
+        should_stop = None if stop is None else (lambda: stop.requested)
+        try:
+            stats |= self.learner.update(data, self.generator, should_stop)
+        except UpdateAbandoned:
+            self._restore_learning_state(before)
+            return False
         done = time.perf_counter()
         self.iteration += 1
         self.frames += data.numel()
@@ -219,18 +234,49 @@ class Trainer:
             tau=f"{stats['tau']:.2f}",
             success=f"{stats.get('success_rate', float('nan')):.2f}",
         )
+        return True
+
+    def _learning_state(self) -> dict[str, Any]:
+        """A copy of what an update changes: module weights, optimiser states, RNGs, counters."""
+        return copy.deepcopy(
+            {
+                "modules": {name: m.state_dict() for name, m in self.modules.items()},
+                "optimizers": self.learner.state_dict(),
+                "rng": (torch.get_rng_state(), self.generator.get_state()),
+                "nonfinite": (self.learner.nonfinite_skipped, dict(self.learner.nonfinite_in_a_row)),
+            }
+        )
+
+    def _restore_learning_state(self, state: dict[str, Any]) -> None:
+        """Undoes a part-done update with what :meth:`_learning_state` copied."""
+        for name, module in self.modules.items():
+            module.load_state_dict(state["modules"][name])
+        self.learner.load_state_dict(state["optimizers"])
+        torch.set_rng_state(state["rng"][0])
+        self.generator.set_state(state["rng"][1])
+        self.learner.nonfinite_skipped = state["nonfinite"][0]
+        self.learner.nonfinite_in_a_row.clear()
+        self.learner.nonfinite_in_a_row.update(state["nonfinite"][1])
+
+    def _validation_due(self) -> bool:
+        """Whether this iteration is one that ``validation.*`` scores."""
+        v = self.cfg.validation
+        if self.validator is None or self.iteration == 0:
+            return False
+        due = self.iteration % v.every == 0 or self.iteration >= self.cfg.iterations
+        return due and float(self.tau.tau) >= v.start_tau - 1e-9
+
+    def _validation_pending(self) -> bool:
+        """A due validation that a stopped run left undone (its last history row has no score)."""
+        return self._validation_due() and bool(self.history) and "validation/score" not in self.history[-1]
 
     def _validate(self, logger) -> None:
         """Every ``validation.every`` iterations once tau >= ``validation.start_tau``: scores the
         navigator (navrl/training/validation.py); a new best writes ``checkpoints/best.pt`` and
         ``best_policy.pt``. The scores join this iteration's history row and logs."""
-        v = self.cfg.validation
-        if self.validator is None:
+        if not self._validation_due():
             return
         tau = float(self.tau.tau)
-        due = self.iteration % v.every == 0 or self.iteration >= self.cfg.iterations
-        if not due or tau < v.start_tau - 1e-9:
-            return
         adversary = self.modules.get("adversary_actor")
         scores = self.validator(self.navigator, adversary)
         score = scores["validation/score"]

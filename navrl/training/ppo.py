@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import torch
@@ -94,6 +95,11 @@ def _make_learner(
 
 class NonFiniteUpdateError(RuntimeError):
     """``algo.max_nonfinite_updates`` minibatch steps in a row had a NaN/inf loss or gradient."""
+
+
+class UpdateAbandoned(Exception):
+    """``update``'s ``should_stop`` said yes between two minibatches: the weights and optimiser
+    states are part-way through the update (the caller restores what it saved before)."""
 
 
 class PPOLearner:
@@ -212,9 +218,15 @@ class PPOLearner:
                 out[sel] = (values - values.mean()) / values.std().clamp_min(1e-8)
         data.set(key, out)
 
-    def update(self, data: TensorDictBase, generator: torch.Generator | None = None) -> dict[str, float]:
+    def update(
+        self,
+        data: TensorDictBase,
+        generator: torch.Generator | None = None,
+        should_stop: Callable[[], bool] | None = None,
+    ) -> dict[str, float]:
         """Runs ``epochs`` passes of minibatch updates over ``data`` (advantages already computed).
-        Returns mean PPO diagnostics per group."""
+        Returns mean PPO diagnostics per group. ``should_stop`` is asked before each minibatch; a
+        yes raises UpdateAbandoned (a scheduler's SIGTERM need not wait for the whole update)."""
         flat = data.reshape(-1)
         n = flat.shape[0]
         size = min(self.cfg.minibatch_size, n)
@@ -224,6 +236,8 @@ class PPOLearner:
         for _ in range(self.cfg.epochs):
             order = torch.randperm(n, generator=generator)
             for start in range(0, n - size + 1, size):
+                if should_stop is not None and should_stop():
+                    raise UpdateAbandoned
                 batch = flat[order[start : start + size]]
                 for name in self.trained_groups:
                     for key, value in self._step(self.learners[name], batch).items():

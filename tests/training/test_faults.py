@@ -4,6 +4,7 @@ completes with the counters of an uninterrupted run."""
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import random
@@ -220,3 +221,87 @@ def test_sigkill_at_random_moments_then_resume_completes(tmp_path):
         outcomes.append(survived)
     print("iterations that survived each kill:", outcomes)
     assert all(0 <= it < total for it in outcomes), outcomes
+
+
+def _weights(trainer: Trainer) -> dict[str, torch.Tensor]:
+    return {f"{n}.{k}": v.clone() for n, m in trainer.modules.items() for k, v in m.state_dict().items()}
+
+
+def test_sigterm_mid_update_abandons_it_and_checkpoints_the_last_whole_iteration(tmp_path):
+    """A stop that lands inside an update does not wait for it: weights, optimisers and counters
+    go back to the end of the previous iteration, which is what last.pt holds; resume finishes."""
+    trainer = Trainer(tiny_config("iterations=5", "checkpoint_every=1000", "eval_episodes=0"), tmp_path / "a")
+    original, original_update, seen = trainer.learner._step, trainer.learner.update, {"steps": 0}
+
+    def update(*args, **kwargs):
+        if trainer.iteration == 2:  # the update of iteration 3 begins: iteration 2's state
+            seen["weights"] = _weights(trainer)
+            seen["optimizers"] = copy.deepcopy(trainer.learner.state_dict())
+            seen["generator"] = trainer.generator.get_state()
+        return original_update(*args, **kwargs)
+
+    def step_then_signal(learner, batch):
+        if trainer.iteration == 2:
+            seen["steps"] += 1
+            if seen["steps"] == 3:
+                os.kill(os.getpid(), signal.SIGTERM)  # the handler sets the flag; the next check sees it
+        return original(learner, batch)
+
+    trainer.learner._step, trainer.learner.update = step_then_signal, update
+    summary = trainer.run()
+    assert summary["interrupted"] == "SIGTERM" and summary["iterations"] == 2
+    # It stopped at the next minibatch, not after all epochs (TINY: 3 minibatches an epoch, 2 groups).
+    assert seen["steps"] < trainer.cfg.algo.epochs * 3 * len(trainer.learner.trained_groups)
+    saved = load_checkpoint(tmp_path / "a" / "checkpoints" / "last.pt")
+    assert (saved["iteration"], saved["frames"]) == (2, 2 * FRAMES_PER_ITERATION)
+    flat = {f"{n}.{k}": v for n, m in saved["modules"].items() for k, v in m.items()}
+    assert flat.keys() == seen["weights"].keys()
+    assert all(torch.equal(flat[k], seen["weights"][k]) for k in flat)
+    assert torch.equal(saved["rng"]["trainer"], seen["generator"])
+    for group, state in seen["optimizers"].items():
+        for index, moments in state["state"].items():
+            for name, value in moments.items():
+                assert torch.equal(saved["optimizers"][group]["state"][index][name], value), (group, name)
+    resumed = Trainer(
+        tiny_config(
+            "iterations=4", "eval_episodes=0", f"resume={tmp_path / 'a' / 'checkpoints' / 'last.pt'}"
+        ),
+        tmp_path / "b",
+    )
+    final = resumed.run()
+    assert (final["iterations"], final["frames"]) == (4, 4 * FRAMES_PER_ITERATION)
+
+
+def test_a_validation_due_when_stopped_runs_first_on_resume(tmp_path):
+    validation = (
+        "validation.every=2",
+        "validation.start_tau=0",
+        "validation.episodes=1",
+        "validation.scene_episodes=1",
+        "validation.time_limit=2",
+        "validation.scene_time_limit=2",
+    )
+    trainer = Trainer(
+        tiny_config("iterations=6", "checkpoint_every=1000", "eval_episodes=0", *validation), tmp_path
+    )
+    original = trainer.learner.update
+
+    def update_then_signal(*args, **kwargs):
+        stats = original(*args, **kwargs)
+        if trainer.iteration == 1:  # the update of iteration 2 is done: a stop now skips its validation
+            os.kill(os.getpid(), signal.SIGTERM)
+        return stats
+
+    trainer.learner.update = update_then_signal
+    assert trainer.run()["iterations"] == 2
+    saved = load_checkpoint(tmp_path / "checkpoints" / "last.pt")
+    assert "validation/score" not in saved["history"][-1] and saved["validation_best"] is None
+    resumed = Trainer(
+        tiny_config(
+            "iterations=3", "eval_episodes=0", *validation, f"resume={tmp_path / 'checkpoints' / 'last.pt'}"
+        ),
+        tmp_path / "r",
+    )
+    resumed.run()
+    scored = [h["iteration"] for h in resumed.history if "validation/score" in h]
+    assert scored == [2, 3] and resumed.best["iteration"] in (2, 3)
