@@ -57,10 +57,17 @@ install_packages() {
   ((${#missing[@]} == 0)) && return
   command -v apt-get >/dev/null || die "missing ${missing[*]} and no apt-get to install them"
   say "installing ${missing[*]}"
+  # man-db's trigger re-indexes every manual page after the install (26 s of 76 s measured here);
+  # its own switch skips that for this install only (the next mandb run indexes the new pages).
+  local mandb_flag=/var/lib/man-db/auto-update skip_mandb=0
+  [[ -e $mandb_flag ]] && rm -f "$mandb_flag" && skip_mandb=1
+  local status=0
   # Package scripts must not start services (there is no init system to own them here).
   DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${missing[@]}" >/dev/null \
     || { apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive \
-      apt-get install -y -q --no-install-recommends "${missing[@]}" >/dev/null; }
+      apt-get install -y -q --no-install-recommends "${missing[@]}" >/dev/null; } || status=$?
+  ((skip_mandb)) && touch "$mandb_flag"
+  ((status == 0)) || die "apt-get install ${missing[*]} failed (exit $status)"
 }
 
 write_config() {
