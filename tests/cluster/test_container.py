@@ -10,8 +10,8 @@ import subprocess
 import time
 
 import pytest
-import torch
 
+from navrl.training.checkpoint import load_checkpoint
 from tests.cluster.conftest import SMALL_JOB, TINY, run
 
 UID = 1000  # the image's navrl user (docker/Dockerfile ARG UID)
@@ -47,7 +47,7 @@ def test_image_trains_and_evaluates_as_its_user(image, tmp_path):
         subprocess.run(["podman", "rm", "-f", "-t", "0", container], capture_output=True, env=env)
     assert "torch.compile cannot build" not in train.stderr, train.stderr[-2000:]
     run_dir = out / "quick"
-    payload = torch.load(run_dir / "checkpoints" / "last.pt", weights_only=False)
+    payload = load_checkpoint(run_dir / "checkpoints" / "last.pt")
     assert payload["iteration"] == 2
     assert (run_dir / "policy.pt").stat().st_uid == UID
     evaluation = run(
@@ -93,7 +93,7 @@ def test_podman_stop_checkpoints_on_the_way_out(image, tmp_path):
     assert code == "0", f"exit code {code} after {took:.1f} s:\n{logs.stdout[-1000:]}\n{logs.stderr[-2000:]}"
     assert took < 10, f"podman stop took {took:.1f} s (target: within 10 s)"
     assert "stopped by SIGTERM" in logs.stdout, logs.stdout[-2000:]
-    payload = torch.load(out / "run" / "checkpoints" / "last.pt", weights_only=False)
+    payload = load_checkpoint(out / "run" / "checkpoints" / "last.pt")
     assert 2 <= payload["iteration"] < 400
     assert json.loads((out / "run" / "summary.json").read_text())["interrupted"] == "SIGTERM"
 
@@ -116,5 +116,5 @@ def test_sbatch_template_runs_a_job_in_the_image(slurm, image, tmp_path):
     )
     state = slurm.wait(job, timeout=900)
     assert state == "COMPLETED", f"job {job} {state}:\n{log.read_text()[-3000:]}"
-    assert torch.load(run_dir / "checkpoints" / "last.pt", weights_only=False)["iteration"] == 1
+    assert load_checkpoint(run_dir / "checkpoints" / "last.pt")["iteration"] == 1
     assert (run_dir / "resolved_config.yaml").is_file() and (run_dir / "git_commit.txt").is_file()

@@ -8,9 +8,9 @@ import subprocess
 import time
 
 import pytest
-import torch
 from omegaconf import OmegaConf
 
+from navrl.training.checkpoint import load_checkpoint
 from tests.cluster.conftest import ROOT, SMALL_JOB, TINY, run
 
 # Jobs and image runs take minutes on 2 busy cores: beyond the suite's 600 s per test.
@@ -18,7 +18,7 @@ pytestmark = [pytest.mark.cluster, pytest.mark.timeout(1800)]
 
 
 def _checkpoint(path):
-    return torch.load(path, weights_only=False, map_location="cpu")
+    return load_checkpoint(path)
 
 
 def test_sbatch_template_distributed_run(slurm, tmp_path):

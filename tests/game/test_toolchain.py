@@ -10,10 +10,10 @@ import warnings
 from pathlib import Path
 
 import pytest
-import torch
 
 from navrl.config.schema import EnvConfig, GameConfig
 from navrl.game import NavigationGame, toolchain
+from navrl.training.checkpoint import load_checkpoint
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -79,5 +79,5 @@ def test_training_without_compiler_trains_one_iteration(tmp_path):
     )  # fmt: skip
     assert out.returncode == 0, out.stderr[-3000:]
     assert out.stderr.count("torch.compile cannot build here") == 1, out.stderr[-3000:]
-    payload = torch.load(run_dir / "checkpoints" / "last.pt", weights_only=False)
+    payload = load_checkpoint(run_dir / "checkpoints" / "last.pt")
     assert payload["iteration"] == 1
