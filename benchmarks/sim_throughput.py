@@ -8,16 +8,22 @@ collisions, LIDAR, rewards; no torchrl plumbing, no resets).
 The crowd table steps the circle layout with 6, 12 and 24 LIDAR robots at 1024 envs, with the
 dense LIDAR (every beam against every box) and the culled one (env.lidar.cull), rounds of the two
 interleaved so that a shared machine's load hits both alike; it prints the 24-vs-6 step-time ratio.
+On the fixed 4 m circle more robots also means denser starts (6: neighbours 4.2 m apart, out of
+LIDAR range; 24: 1.0 m, several in range), so that ratio measures density as much as N.
+``--crowd-spacing S`` keeps the density instead: the radius grows as N S / (2 pi) (the arena with
+it), so neighbours start S m apart at every N and a culled scan should cost the same per robot.
 
     python benchmarks/sim_throughput.py                      # full table, writes results JSON
     python benchmarks/sim_throughput.py --batches 64 1024 --modes eager
     python benchmarks/sim_throughput.py --crowd-only --crowd 6 12 24 --modes eager
+    python benchmarks/sim_throughput.py --crowd-only --crowd-spacing 1.5 --modes eager
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import platform
 import time
 from pathlib import Path
@@ -84,9 +90,26 @@ def time_env(scenario: str, num_envs: int, compiled: bool, seconds: float, **ove
     }
 
 
-def crowd_table(sizes: list[int], num_envs: int, modes: list[str], seconds: float, rounds: int) -> list[dict]:
+def crowd_layout(n: int, spacing: float | None) -> dict:
+    """Overrides of the circle for ``n`` robots: the preset (4 m radius, 20 m arena) when ``spacing``
+    is None, else a radius with neighbours ``spacing`` m apart and an arena 4 m wider than it."""
+    if spacing is None:
+        return {}
+    radius = max(n * spacing / (2 * math.pi), 1.0)
+    return {"scenario.circle_radius": radius, "env.arena.size": max(20.0, 2 * radius + 4.0)}
+
+
+def crowd_table(
+    sizes: list[int],
+    num_envs: int,
+    modes: list[str],
+    seconds: float,
+    rounds: int,
+    spacing: float | None = None,
+) -> list[dict]:
     """Circle crowds, dense vs culled LIDAR; prints the table and the step-time ratios, returns rows."""
-    print(f"\ncrowd: circle, {num_envs} envs; step ms = median over {rounds} interleaved rounds")
+    where = "4 m radius" if spacing is None else f"neighbours {spacing} m apart"
+    print(f"\ncrowd: circle ({where}), {num_envs} envs; step ms = median over {rounds} interleaved rounds")
     header = f"{'robots':>6} {'mode':<9} {'lidar':<6} {'env-steps/s':>12} {'step ms':>9} {'cpu ms':>9}"
     header += f" {'kernel ms':>9}"
     print(header)
@@ -97,11 +120,20 @@ def crowd_table(sizes: list[int], num_envs: int, modes: list[str], seconds: floa
             cells = {lidar: [] for lidar in ("dense", "culled")}
             for _ in range(rounds):  # interleaved: load spikes land on both paths
                 for lidar in cells:
-                    over = {"n_navigators": n, "env.lidar.cull": lidar == "culled"}
+                    over = {
+                        "n_navigators": n,
+                        "env.lidar.cull": lidar == "culled",
+                        **crowd_layout(n, spacing),
+                    }
                     cells[lidar].append(time_env("circle", num_envs, mode == "compiled", seconds, **over))
             for lidar, runs in cells.items():
                 runs.sort(key=lambda r: r["step_ms"])
-                r = runs[len(runs) // 2] | {"scenario": "circle", "robots": n, "lidar": lidar}
+                r = runs[len(runs) // 2] | {
+                    "scenario": "circle",
+                    "robots": n,
+                    "lidar": lidar,
+                    "spacing_m": spacing,
+                }
                 r["step_ms_all"] = [x["step_ms"] for x in runs]
                 r["cpu_ms"] = sorted(x["cpu_ms"] for x in runs)[len(runs) // 2]
                 rows.append(r)
@@ -133,6 +165,9 @@ def main() -> None:
     parser.add_argument("--crowd", type=int, nargs="*", default=[6, 12, 24], help="robots on the circle")
     parser.add_argument("--crowd-envs", type=int, default=1024)
     parser.add_argument(
+        "--crowd-spacing", type=float, default=None, help="m between circle neighbours (default: 4 m radius)"
+    )
+    parser.add_argument(
         "--rounds", type=int, default=3, help="interleaved dense/culled rounds per crowd cell"
     )
     parser.add_argument("--crowd-only", action="store_true", help="skip the scenario grid")
@@ -156,7 +191,9 @@ def main() -> None:
                 )
     crowd = []
     if args.crowd:
-        crowd = crowd_table(args.crowd, args.crowd_envs, args.modes, args.seconds, args.rounds)
+        crowd = crowd_table(
+            args.crowd, args.crowd_envs, args.modes, args.seconds, args.rounds, args.crowd_spacing
+        )
     meta = {
         "torch": torch.__version__,
         "threads": torch.get_num_threads(),
