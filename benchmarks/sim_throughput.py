@@ -106,6 +106,7 @@ def crowd_table(
     seconds: float,
     rounds: int,
     spacing: float | None = None,
+    lidars: tuple[str, ...] = ("dense", "culled"),
 ) -> list[dict]:
     """Circle crowds, dense vs culled LIDAR; prints the table and the step-time ratios, returns rows."""
     where = "4 m radius" if spacing is None else f"neighbours {spacing} m apart"
@@ -117,7 +118,7 @@ def crowd_table(
     rows = []
     for mode in modes:
         for n in sizes:
-            cells = {lidar: [] for lidar in ("dense", "culled")}
+            cells = {lidar: [] for lidar in lidars}
             for _ in range(rounds):  # interleaved: load spikes land on both paths
                 for lidar in cells:
                     over = {
@@ -146,10 +147,9 @@ def crowd_table(
         for what in ("step_ms", "cpu_ms"):
             t = {(r["robots"], r["lidar"]): r[what] for r in rows if r["mode"] == mode}
             lo, hi = min(sizes), max(sizes)
-            ratios = [
-                f"{lidar} {hi}/{lo} robots {t[hi, lidar] / t[lo, lidar]:.2f}" for lidar in ("dense", "culled")
-            ]
-            ratios += [f"dense/culled at {n} {t[n, 'dense'] / t[n, 'culled']:.2f}" for n in sizes]
+            ratios = [f"{lidar} {hi}/{lo} robots {t[hi, lidar] / t[lo, lidar]:.2f}" for lidar in lidars]
+            if len(lidars) == 2:
+                ratios += [f"dense/culled at {n} {t[n, 'dense'] / t[n, 'culled']:.2f}" for n in sizes]
             print(f"{mode} {what}: " + "; ".join(ratios))
     return rows
 
@@ -166,6 +166,13 @@ def main() -> None:
     parser.add_argument("--crowd-envs", type=int, default=1024)
     parser.add_argument(
         "--crowd-spacing", type=float, default=None, help="m between circle neighbours (default: 4 m radius)"
+    )
+    parser.add_argument(
+        "--crowd-lidars",
+        nargs="+",
+        default=["dense", "culled"],
+        choices=["dense", "culled"],
+        help="LIDAR paths of the crowd table (dense costs seconds a step in tight crowds)",
     )
     parser.add_argument(
         "--rounds", type=int, default=3, help="interleaved dense/culled rounds per crowd cell"
@@ -192,7 +199,13 @@ def main() -> None:
     crowd = []
     if args.crowd:
         crowd = crowd_table(
-            args.crowd, args.crowd_envs, args.modes, args.seconds, args.rounds, args.crowd_spacing
+            args.crowd,
+            args.crowd_envs,
+            args.modes,
+            args.seconds,
+            args.rounds,
+            args.crowd_spacing,
+            tuple(args.crowd_lidars),
         )
     meta = {
         "torch": torch.__version__,
