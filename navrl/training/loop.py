@@ -197,7 +197,8 @@ class Trainer:
         stats = batch_metrics(data)
         stats |= self.learner.compute_advantages(data)
         advantaged = time.perf_counter()
-        before = self._learning_state()
+        # What to go back to if a stop lands mid-update (a few MB; nothing to keep without a stop).
+        before = None if stop is None else self._learning_state()
         should_stop = None if stop is None else (lambda: stop.requested)
         try:
             stats |= self.learner.update(data, self.generator, should_stop)
