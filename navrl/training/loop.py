@@ -198,12 +198,12 @@ class Trainer:
         stats |= self.learner.compute_advantages(data)
         advantaged = time.perf_counter()
         # What to go back to if a stop lands mid-update (a few MB; nothing to keep without a stop).
-        before = None if stop is None else self._learning_state()
+        before = None if stop is None else copy.deepcopy(self._learning_state())
         should_stop = None if stop is None else (lambda: stop.requested)
         try:
             stats |= self.learner.update(data, self.generator, should_stop)
         except UpdateAbandoned:
-            self._restore_learning_state(before)
+            self._restore_learning_state(before, "the copy taken before the abandoned update")
             return False
         done = time.perf_counter()
         self.iteration += 1
@@ -238,31 +238,29 @@ class Trainer:
         return True
 
     def _learning_state(self) -> dict[str, Any]:
-        """A copy of what an update changes: module weights, optimiser states, RNGs, counters."""
-        return copy.deepcopy(
-            {
-                "modules": {name: m.state_dict() for name, m in self.modules.items()},
-                "optimizers": self.learner.state_dict(),
-                "rng": (torch.get_rng_state(), self.generator.get_state()),
-                "nonfinite": (self.learner.nonfinite_skipped, dict(self.learner.nonfinite_in_a_row)),
-            }
-        )
+        """What an update changes, in the checkpoint's format: module weights, optimiser states and
+        RNG states (live references: copy them to keep them)."""
+        return {
+            "modules": {name: m.state_dict() for name, m in self.modules.items()},
+            "optimizers": self.learner.state_dict(),
+            "rng": {"torch": torch.get_rng_state(), "trainer": self.generator.get_state()},
+        }
 
-    def _restore_learning_state(self, state: dict[str, Any]) -> None:
-        """Undoes a part-done update with what :meth:`_learning_state` copied."""
-        for name, module in self.modules.items():
-            module.load_state_dict(state["modules"][name])
-        self.learner.load_state_dict(state["optimizers"])
-        torch.set_rng_state(state["rng"][0])
-        self.generator.set_state(state["rng"][1])
-        self.learner.nonfinite_skipped = state["nonfinite"][0]
-        self.learner.nonfinite_in_a_row.clear()
-        self.learner.nonfinite_in_a_row.update(state["nonfinite"][1])
+    def _restore_learning_state(self, state: dict[str, Any], source: str) -> None:
+        """Loads what :meth:`_learning_state` returned (from a checkpoint or an in-memory copy);
+        raises CheckpointError naming ``source`` when it does not fit these modules."""
+        load_modules(self.modules, state["modules"], source)
+        try:
+            self.learner.load_state_dict(state["optimizers"])
+        except (KeyError, ValueError) as err:
+            raise CheckpointError(f"checkpoint {source!r}: optimiser state does not match: {err}") from err
+        torch.set_rng_state(state["rng"]["torch"])
+        self.generator.set_state(state["rng"]["trainer"])
 
     def _validation_due(self) -> bool:
         """Whether this iteration is one that ``validation.*`` scores."""
         v = self.cfg.validation
-        if self.validator is None or self.iteration == 0:
+        if self.validator is None:
             return False
         due = self.iteration % v.every == 0 or self.iteration >= self.cfg.iterations
         return due and float(self.tau.tau) >= v.start_tau - 1e-9
@@ -373,13 +371,11 @@ class Trainer:
         return save_checkpoint(
             path,
             {
-                "modules": {name: m.state_dict() for name, m in self.modules.items()},
-                "optimizers": self.learner.state_dict(),
+                **self._learning_state(),
                 "tau": float(self.tau.tau),
                 "iteration": self.iteration,
                 "frames": self.frames,
                 "config": config_dict(self.cfg),
-                "rng": {"torch": torch.get_rng_state(), "trainer": self.generator.get_state()},
                 "history": self.history,
                 "validation_best": self.best,
             },
@@ -388,17 +384,11 @@ class Trainer:
     def load(self, path: str | Path) -> None:
         """Restores a checkpoint written by :meth:`save` (raises CheckpointError when unusable)."""
         payload = load_checkpoint(path)
-        load_modules(self.modules, payload["modules"], str(path))
-        try:
-            self.learner.load_state_dict(payload["optimizers"])
-        except (KeyError, ValueError) as err:
-            raise CheckpointError(f"checkpoint {str(path)!r}: optimiser state does not match: {err}") from err
+        self._restore_learning_state(payload, str(path))
         self.tau.set(payload["tau"])
         self.iteration, self.frames = payload["iteration"], payload["frames"]
         self.history = payload.get("history", [])
         self.best = payload.get("validation_best")
-        torch.set_rng_state(payload["rng"]["torch"])
-        self.generator.set_state(payload["rng"]["trainer"])
 
     def export_policy(self, path: str | Path) -> Path:
         """Actors only (no critics, no optimiser state) with the config: what ships in the repo.
