@@ -38,6 +38,18 @@ validation:
   scene_time_limit: 60.0  # s, multi-robot scenes (swap6 crosses 16 m)
   seed: 31337
 
+# Self-play rows for the navigator (navrl/training/loop.py): `envs` extra envs of a multi-robot
+# layout, every robot driven by the learned navigator, no adversaries (the DRLMACA setup, collected
+# beside the game). Their samples join the navigator's PPO loss with their own critic, so the
+# policy also learns manners among robots that avoid it back. 0 envs: off.
+scene_rows:
+  envs: 0
+  layout: random      # random, circle, swap6
+  navigators: 6
+  wall_margin: 6.0    # m; starts and goals inside the central 8 m of the 20 m arena, where robots meet
+  horizon: 64         # steps per scene env per iteration (episodes run on across iterations)
+  loss_weight: 1.0
+
 hydra:
   run:
     dir: outputs/${name}/${now:%Y-%m-%d_%H-%M-%S}

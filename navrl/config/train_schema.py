@@ -111,7 +111,8 @@ class LoggerConfig:
     log_every: int = 1
 
 
-VALIDATION_SCENES = ("swap6", "circle", "random")  # multi-robot layouts a validation slice can hold
+VALIDATION_SCENES = ("swap6", "circle", "random")
+SCENE_SEED_OFFSET = 500_000  # the scene rows' envs are seeded apart from the game workers  # multi-robot layouts a validation slice can hold
 
 
 @dataclass
@@ -136,6 +137,24 @@ class ValidationConfig:
 
 
 @dataclass
+class SceneRowsConfig:
+    """Self-play rows for the navigator (the DRLMACA setup beside the game): ``envs`` extra envs of
+    a multi-robot ``layout`` in which every one of ``navigators`` robots runs the learned navigator
+    and no adversary plays. Their samples join the navigator's PPO loss (weight ``loss_weight``),
+    valued by a critic of their own, so the policy is also rewarded for manners among robots that
+    avoid it back, which the game alone never asks for."""
+
+    envs: int = 0  # 0: off
+    layout: str = "random"  # random, circle or swap6 (swap6 holds 6 robots)
+    navigators: int = 6
+    # Starts and goals this far inside the walls (m): in the 20 m arena, 6 m leaves an 8 m square,
+    # where random robots with 4-5.5 m goals meet (the whole arena would leave them apart).
+    wall_margin: float = 6.0
+    horizon: int = 64  # env steps per scene env per iteration (episodes run on across iterations)
+    loss_weight: float = 1.0  # of the scene rows' PPO loss against the game rows'
+
+
+@dataclass
 class TrainConfig:
     """A whole training run: game, model, algorithm, curriculum, collection, logging."""
 
@@ -147,6 +166,7 @@ class TrainConfig:
     collector: CollectorConfig = field(default_factory=CollectorConfig)
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     validation: ValidationConfig = field(default_factory=ValidationConfig)
+    scene_rows: SceneRowsConfig = field(default_factory=SceneRowsConfig)
     name: str = "default"
     seed: int = 0
     iterations: int = 100
@@ -179,6 +199,23 @@ class TrainConfig:
             num_envs=self.collector.envs_per_worker,
             device=resolve_device(self.collector.device),
             seed=self.seed,
+        )
+        return mark_validated(game, validate) if is_validated(self, validate_train) else game
+
+    def scene_game(self) -> GameConfig | None:
+        """The GameConfig of the navigator's self-play rows (``scene_rows``); None when off."""
+        r = self.scene_rows
+        if r.envs == 0:
+            return None
+        scenario = ScenarioConfig(
+            name=r.layout, layout=r.layout, n_navigators=r.navigators, n_adversaries=0, wall_margin=r.wall_margin
+        )
+        game = GameConfig(
+            env=self.env,
+            scenario=scenario,
+            num_envs=r.envs,
+            device=resolve_device(self.collector.device),
+            seed=self.seed + SCENE_SEED_OFFSET,
         )
         return mark_validated(game, validate) if is_validated(self, validate_train) else game
 
@@ -299,7 +336,35 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
     if cfg.threads < 0:
         fail("threads", cfg.threads, "an integer >= 0")
     validate_validation(cfg.validation)
+    validate_scene_rows(cfg)
     return cfg
+
+
+def validate_scene_rows(cfg: TrainConfig) -> None:
+    """Checks ``scene_rows.*`` and that the scene fits the arena (raises ConfigError naming the key)."""
+    import math
+
+    from navrl.config.schema import ConfigError
+
+    r = cfg.scene_rows
+    if r.envs < 0:
+        fail("scene_rows.envs", r.envs, "an integer >= 0 (0: off)")
+    if r.envs == 0:
+        return
+    if r.layout not in VALIDATION_SCENES:
+        fail("scene_rows.layout", r.layout, f"one of {list(VALIDATION_SCENES)}")
+    if r.navigators < 2 or (r.layout == "swap6" and r.navigators != 6):
+        fail("scene_rows.navigators", r.navigators, "6 for swap6" if r.layout == "swap6" else "an integer >= 2")
+    if not (math.isfinite(r.wall_margin) and 0 <= r.wall_margin < cfg.env.arena.size / 2):
+        fail("scene_rows.wall_margin", r.wall_margin, f"[0, {cfg.env.arena.size / 2}) m (half the arena)")
+    if r.horizon < 1:
+        fail("scene_rows.horizon", r.horizon, "an integer >= 1")
+    if not (math.isfinite(r.loss_weight) and r.loss_weight > 0):
+        fail("scene_rows.loss_weight", r.loss_weight, "(0, inf)")
+    try:
+        validate(cfg.scene_game())
+    except ConfigError as err:
+        fail("scene_rows.navigators", r.navigators, f"a {r.layout} scene the arena holds ({err})")
 
 
 def validate_validation(v: ValidationConfig, prefix: str = "validation") -> None:

@@ -90,6 +90,32 @@ def make_collector(
     return collector
 
 
+def make_scene_collector(
+    cfg: TrainConfig, policy: TensorDictModuleBase, iterations: int, iteration: int = 0
+) -> Collector | None:
+    """The in-process collector of the navigator's self-play rows (``cfg.scene_rows``; None when
+    off): ``iterations`` batches of ``envs x horizon`` steps, every robot driven by ``policy``. It
+    runs in the trainer's process whatever ``collector.kind`` is (a few envs; its policy is the
+    trainer's own navigator, so it needs no weight sync)."""
+    game = cfg.scene_game()
+    if game is None:
+        return None
+    device = torch.device(resolve_device(cfg.collector.device))
+    frames = cfg.scene_rows.envs * cfg.scene_rows.horizon
+    collector = Collector(
+        EnvFactory(game),
+        policy=policy,
+        frames_per_batch=frames,
+        total_frames=iterations * frames,
+        device=device,
+        storing_device=device,
+        trust_policy=True,
+        auto_register_policy_transforms=False,
+    )
+    collector.set_seed(game.seed + iteration)
+    return collector
+
+
 def _distributed(cfg: TrainConfig, iteration: int, **common) -> BaseCollector:
     """torchrl's DistributedCollector in sync mode, one single-process collector per rank."""
     from torchrl.collectors.distributed import DistributedCollector  # optional machinery: lazy

@@ -27,7 +27,7 @@ from navrl.models.builders import (
     make_navigator_critic,
 )
 from navrl.training.checkpoint import CheckpointError, load_checkpoint, load_modules, save_checkpoint
-from navrl.training.collectors import EnvFactory, flatten_batch, make_collector
+from navrl.training.collectors import EnvFactory, flatten_batch, make_collector, make_scene_collector
 from navrl.training.curriculum_tau import CurriculumTau
 from navrl.training.evaluate import evaluate_policy
 from navrl.training.frozen import FrozenNavigator
@@ -39,6 +39,19 @@ from navrl.training.signals import StopRequest
 from navrl.training.validation import Validator
 
 __all__ = ["EnvFactory", "Trainer", "config_dict"]
+
+
+def _probe_scene(game, device: torch.device) -> NavigationGame:
+    """One row of the self-play scene, built and placed: a layout the arena cannot hold fails here."""
+    from navrl.config.schema import ConfigError, fail
+    from navrl.sim.layouts import LayoutError
+
+    try:
+        probe = NavigationGame(dataclasses.replace(game, num_envs=1), device=device)
+        probe.reset()
+    except (ConfigError, LayoutError) as err:
+        fail("scene_rows.navigators", game.scenario.n_navigators, f"a {game.scenario.layout} scene the arena holds ({err})")
+    return probe
 
 
 def config_dict(cfg: TrainConfig) -> dict[str, Any]:
@@ -83,6 +96,13 @@ class Trainer:
         if not self.frozen:
             self.modules["navigator_actor"] = make_navigator_actor(obs, act, cfg.model)
             self.modules["navigator_critic"] = make_navigator_critic(obs, cfg.model)
+        # The navigator's self-play rows (scene_rows): their own env, and a critic of their own.
+        scene_game = None if self.frozen else cfg.scene_game()
+        if scene_game is not None:
+            scene_probe = _probe_scene(scene_game, self.device)
+            self.modules["navigator_scene_critic"] = make_navigator_critic(
+                scene_probe.full_observation_spec, cfg.model
+            )
         if self.adversarial:
             self.modules["adversary_actor"] = make_adversary_actor(obs, act, cfg.model, len(PARADIGMS))
             self.modules["adversary_critic"] = make_adversary_critic(obs, cfg.model, len(PARADIGMS))
@@ -112,7 +132,11 @@ class Trainer:
             self.modules.get("adversary_actor"),
             self.modules.get("adversary_critic"),
             paradigms,
+            self.modules.get("navigator_scene_critic"),
+            cfg.scene_rows.loss_weight,
         )
+        self.scene_policy = self.navigator if scene_game is not None else None
+        self._scene_iter = None  # the self-play rows' batches while run() collects
         self.validator = (
             Validator(cfg.validation, dataclasses.replace(game, device=str(self.device)))
             if cfg.validation.every > 0 and not self.frozen
@@ -135,6 +159,12 @@ class Trainer:
         """The collector of the next ``remaining`` iterations (see navrl/training/collectors.py)."""
         return make_collector(self.cfg, self.policy, remaining, self.iteration)
 
+    def _scene_batches(self, remaining: int):
+        """The self-play rows' collector of the next ``remaining`` iterations (None when off)."""
+        if self.scene_policy is None:
+            return None
+        return make_scene_collector(self.cfg, self.scene_policy, remaining, self.iteration)
+
     # -- the loop -------------------------------------------------------------------------
     def run(self) -> dict[str, Any]:
         """Trains until ``cfg.iterations``; returns the final summary (also written to summary.json).
@@ -155,6 +185,8 @@ class Trainer:
             self._validate(logger)  # a stopped run leaves its due validation to the resumed one
         if remaining > 0:
             collector = self._collector(remaining)
+            scenes = self._scene_batches(remaining)
+            self._scene_iter = iter(scenes) if scenes is not None else None
             bar = tqdm(total=cfg.iterations, initial=self.iteration, desc="training", unit="it")
             try:
                 with stop.on_signals():
@@ -174,6 +206,9 @@ class Trainer:
                     # The modules and counters are those of the last whole iteration.
                     self.save(last)
                 collector.shutdown()
+                if scenes is not None:
+                    scenes.shutdown()
+                self._scene_iter = None
                 bar.close()
         if stop.requested:
             summary = self.interrupted_summary(time.perf_counter() - start, stop.signal_name)
@@ -190,31 +225,37 @@ class Trainer:
         """One PPO iteration on a collected batch: advantages, update, counters, tau, logs.
         Returns False (and leaves the trainer as it was) when ``stop`` was requested mid-update."""
         cfg = self.cfg
-        collected = time.perf_counter()
         if stop is not None and stop.requested:
             return False
+        scene = None
+        if self._scene_iter is not None:
+            scene = flatten_batch(next(self._scene_iter)).to(self.device)
+        collected = time.perf_counter()
         data = flatten_batch(data).to(self.device)
         stats = batch_metrics(data)
-        stats |= self.learner.compute_advantages(data)
+        if scene is not None:
+            stats |= {f"scene/{k}": v for k, v in batch_metrics(scene).items() if k != "tau"}
+        stats |= self.learner.compute_advantages(data, scene)
         advantaged = time.perf_counter()
         # What to go back to if a stop lands mid-update (a few MB; nothing to keep without a stop).
         before = None if stop is None else copy.deepcopy(self._learning_state())
         should_stop = None if stop is None else (lambda: stop.requested)
         try:
-            stats |= self.learner.update(data, self.generator, should_stop)
+            stats |= self.learner.update(data, self.generator, should_stop, scene)
         except UpdateAbandoned:
             self._restore_learning_state(before, "the copy taken before the abandoned update")
             return False
         done = time.perf_counter()
         self.iteration += 1
-        self.frames += data.numel()
+        frames = data.numel() + (scene.numel() if scene is not None else 0)
+        self.frames += frames
         self.tau.set(self.schedule(self.progress()))
         collector.update_policy_weights_()
         wall = done - tick
         stats |= {
             "iteration": self.iteration,
             "frames": self.frames,
-            "frames_per_s": data.numel() / wall,
+            "frames_per_s": frames / wall,
             "time/collect_s": collected - tick,
             "time/gae_s": advantaged - collected,
             "time/update_s": done - advantaged,

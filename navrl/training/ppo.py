@@ -8,6 +8,7 @@ are normalised per paradigm.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import defaultdict
 from collections.abc import Callable
@@ -68,6 +69,7 @@ def _make_learner(
     cfg: AlgoConfig,
     clip_sets: dict[str, list[nn.Parameter]],
     paradigms: tuple[int, ...] | None,
+    extra_params: list[nn.Parameter] = (),
 ) -> GroupLearner:
     keys = group_keys(group)
     loss = ClipPPOLoss(
@@ -88,7 +90,7 @@ def _make_learner(
     gae.set_keys(
         **{k: keys[k] for k in ("reward", "value", "done", "terminated", "advantage", "value_target")}
     )
-    params = list(loss.parameters())
+    params = list(loss.parameters()) + list(extra_params)
     optimizer = torch.optim.Adam(params, lr=cfg.lr)
     return GroupLearner(group, actor, critic, loss, gae, optimizer, clip_sets, paradigms)
 
@@ -118,18 +120,29 @@ class PPOLearner:
         adversary_actor: nn.Module | None = None,
         adversary_critic: TensorDictModule | None = None,
         paradigms: tuple[int, ...] = (0, 1, 2),
+        scene_critic: TensorDictModule | None = None,
+        scene_weight: float = 1.0,
     ) -> None:
         """``navigator_actor``/``navigator_critic`` None: a frozen navigator (best-response runs);
-        it then has no loss and no optimiser, and only the adversaries learn."""
+        it then has no loss and no optimiser, and only the adversaries learn. ``scene_critic``:
+        the value of the navigator's self-play rows (TrainConfig.scene_rows), whose loss joins the
+        navigator's with weight ``scene_weight`` in the same optimiser step."""
         self.cfg = cfg
         self.learners: dict[str, GroupLearner] = {}
         self.nonfinite_in_a_row: dict[str, int] = defaultdict(int)  # per group
         self.nonfinite_skipped = 0
+        self.scene: GroupLearner | None = None
+        self.scene_weight = scene_weight
         if navigator_actor is not None and navigator_critic is not None:
-            nav_params = list(navigator_actor.parameters()) + list(navigator_critic.parameters())
+            scene_params = list(scene_critic.parameters()) if scene_critic is not None else []
+            nav_params = [*navigator_actor.parameters(), *navigator_critic.parameters(), *scene_params]
             self.learners["navigator"] = _make_learner(
-                "navigator", navigator_actor, navigator_critic, cfg, {"": nav_params}, None
+                "navigator", navigator_actor, navigator_critic, cfg, {"": nav_params}, None, scene_params
             )
+            if scene_critic is not None:
+                # Same actor, its own critic; one optimiser (the navigator's) steps both losses.
+                scene = _make_learner("navigator", navigator_actor, scene_critic, cfg, {}, None)
+                self.scene = dataclasses.replace(scene, optimizer=self.learners["navigator"].optimizer)
         if adversary_actor is not None and adversary_critic is not None:
             sets = {
                 f"/p{p}": paradigm_parameters(adversary_actor, p) + paradigm_parameters(adversary_critic, p)
@@ -181,23 +194,31 @@ class PPOLearner:
         data.set(("next", *key), next_value)
 
     @torch.no_grad()
-    def compute_advantages(self, data: TensorDictBase) -> dict[str, float]:
-        """Writes validity, advantage and value target per group into ``data`` ``[rows, time]``;
-        returns the explained variance of each group's critic over its valid samples."""
+    def compute_advantages(self, data: TensorDictBase, scene: TensorDictBase | None = None) -> dict[str, float]:
+        """Writes validity, advantage and value target per group into ``data`` ``[rows, time]``
+        (and the navigator's into ``scene``, the self-play rows, when given); returns the explained
+        variance of each group's critic over its valid samples."""
         stats = {}
         for name in self.trained_groups:
-            learner = self.learners[name]
-            self.mark_valid(data, name)
-            self.estimate_values(learner.critic, data, (name, "state_value"))
-            learner.gae(data)
-            if self.cfg.normalize_advantage:
-                self._normalize(learner, data)
-            valid = data.get((name, "valid"))
-            value = data.get((name, "state_value"))[valid]
-            target = data.get((name, "value_target"))[valid]
-            var = target.var() if target.numel() > 1 else target.new_zeros(())
-            stats[f"{name}/explained_variance"] = float(1 - (target - value).var() / var) if var > 0 else 0.0
+            stats[f"{name}/explained_variance"] = self._advantages(self.learners[name], data)
+        if scene is not None:
+            if self.scene is None:
+                raise ValueError("scene rows were given, but this learner was built without a scene_critic")
+            stats["navigator/scene_explained_variance"] = self._advantages(self.scene, scene)
         return stats
+
+    def _advantages(self, learner: GroupLearner, data: TensorDictBase) -> float:
+        name = learner.group
+        self.mark_valid(data, name)
+        self.estimate_values(learner.critic, data, (name, "state_value"))
+        learner.gae(data)
+        if self.cfg.normalize_advantage:
+            self._normalize(learner, data)
+        valid = data.get((name, "valid"))
+        value = data.get((name, "state_value"))[valid]
+        target = data.get((name, "value_target"))[valid]
+        var = target.var() if target.numel() > 1 else target.new_zeros(())
+        return float(1 - (target - value).var() / var) if var > 0 else 0.0
 
     @staticmethod
     def _normalize(learner: GroupLearner, data: TensorDictBase) -> None:
@@ -223,44 +244,59 @@ class PPOLearner:
         data: TensorDictBase,
         generator: torch.Generator | None = None,
         should_stop: Callable[[], bool] | None = None,
+        scene: TensorDictBase | None = None,
     ) -> dict[str, float]:
         """Runs ``epochs`` passes of minibatch updates over ``data`` (advantages already computed).
+        ``scene`` (the navigator's self-play rows, advantaged too) is cut into as many minibatches
+        as ``data`` each epoch, and each joins the navigator's step on a game minibatch.
         Returns mean PPO diagnostics per group. ``should_stop`` is asked before each minibatch; a
         yes raises UpdateAbandoned (a scheduler's SIGTERM need not wait for the whole update)."""
         flat = data.reshape(-1)
         n = flat.shape[0]
         size = min(self.cfg.minibatch_size, n)
+        steps = n // size
+        scene_flat = scene.reshape(-1) if scene is not None and "navigator" in self.trained_groups else None
+        scene_size = scene_flat.shape[0] // steps if scene_flat is not None else 0
         sums: dict[str, float] = defaultdict(float)
         counts: dict[str, int] = defaultdict(int)
         skipped_before = self.nonfinite_skipped
         for _ in range(self.cfg.epochs):
             order = torch.randperm(n, generator=generator)
-            for start in range(0, n - size + 1, size):
+            scene_order = torch.randperm(scene_flat.shape[0], generator=generator) if scene_size else None
+            for step in range(steps):
                 if should_stop is not None and should_stop():
                     raise UpdateAbandoned
-                batch = flat[order[start : start + size]]
+                batch = flat[order[step * size : (step + 1) * size]]
                 for name in self.trained_groups:
-                    for key, value in self._step(self.learners[name], batch).items():
+                    extra = None
+                    if name == "navigator" and scene_order is not None:
+                        extra = scene_flat[scene_order[step * scene_size : (step + 1) * scene_size]]
+                    for key, value in self._step(self.learners[name], batch, extra).items():
                         sums[key] += value
                         counts[key] += 1
         stats = {key: sums[key] / counts[key] for key in sums}
         stats["nonfinite_skipped_updates"] = float(self.nonfinite_skipped - skipped_before)
         return stats
 
-    def _step(self, learner: GroupLearner, batch: TensorDictBase) -> dict[str, float]:
+    def _step(
+        self, learner: GroupLearner, batch: TensorDictBase, scene: TensorDictBase | None = None
+    ) -> dict[str, float]:
         name = learner.group
         if learner.paradigms is None:
-            parts = [(name, batch)]
+            parts = [(name, learner.loss, 1.0, batch)]
         else:
             code = batch.get(("state", "paradigm")).reshape(-1)
-            parts = [(f"{name}/p{p}", batch[code == p]) for p in learner.paradigms]
+            parts = [(f"{name}/p{p}", learner.loss, 1.0, batch[code == p]) for p in learner.paradigms]
+        if scene is not None:
+            parts.append((f"{name}/scene", self.scene.loss, self.scene_weight, scene))
         total = None
         stats: dict[str, float] = {}
-        for label, part in parts:
+        for label, loss_module, weight, part in parts:
             if part.shape[0] == 0:
                 continue
-            out = learner.loss(part)
+            out = loss_module(part)
             loss = out["loss_objective"] + out["loss_critic"] + out.get("loss_entropy", 0.0)
+            loss = loss * weight if weight != 1.0 else loss
             total = loss if total is None else total + loss
             for key in ("loss_objective", "loss_critic", "entropy", "kl_approx", "clip_fraction"):
                 if key in out.keys():
