@@ -111,8 +111,8 @@ class LoggerConfig:
     log_every: int = 1
 
 
-VALIDATION_SCENES = ("swap6", "circle", "random")
-SCENE_SEED_OFFSET = 500_000  # the scene rows' envs are seeded apart from the game workers  # multi-robot layouts a validation slice can hold
+VALIDATION_SCENES = ("swap6", "circle", "random")  # multi-robot layouts a validation slice can hold
+SCENE_SEED_OFFSET = 500_000  # the scene rows' envs are seeded apart from the game workers
 
 
 @dataclass
@@ -208,7 +208,11 @@ class TrainConfig:
         if r.envs == 0:
             return None
         scenario = ScenarioConfig(
-            name=r.layout, layout=r.layout, n_navigators=r.navigators, n_adversaries=0, wall_margin=r.wall_margin
+            name=r.layout,
+            layout=r.layout,
+            n_navigators=r.navigators,
+            n_adversaries=0,
+            wall_margin=r.wall_margin,
         )
         game = GameConfig(
             env=self.env,
@@ -354,7 +358,8 @@ def validate_scene_rows(cfg: TrainConfig) -> None:
     if r.layout not in VALIDATION_SCENES:
         fail("scene_rows.layout", r.layout, f"one of {list(VALIDATION_SCENES)}")
     if r.navigators < 2 or (r.layout == "swap6" and r.navigators != 6):
-        fail("scene_rows.navigators", r.navigators, "6 for swap6" if r.layout == "swap6" else "an integer >= 2")
+        allowed = "6 for swap6" if r.layout == "swap6" else "an integer >= 2"
+        fail("scene_rows.navigators", r.navigators, allowed)
     if not (math.isfinite(r.wall_margin) and 0 <= r.wall_margin < cfg.env.arena.size / 2):
         fail("scene_rows.wall_margin", r.wall_margin, f"[0, {cfg.env.arena.size / 2}) m (half the arena)")
     if r.horizon < 1:

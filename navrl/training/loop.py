@@ -50,7 +50,8 @@ def _probe_scene(game, device: torch.device) -> NavigationGame:
         probe = NavigationGame(dataclasses.replace(game, num_envs=1), device=device)
         probe.reset()
     except (ConfigError, LayoutError) as err:
-        fail("scene_rows.navigators", game.scenario.n_navigators, f"a {game.scenario.layout} scene the arena holds ({err})")
+        layout = game.scenario.layout
+        fail("scene_rows.navigators", game.scenario.n_navigators, f"a {layout} scene the arena holds ({err})")
     return probe
 
 

@@ -194,7 +194,9 @@ class PPOLearner:
         data.set(("next", *key), next_value)
 
     @torch.no_grad()
-    def compute_advantages(self, data: TensorDictBase, scene: TensorDictBase | None = None) -> dict[str, float]:
+    def compute_advantages(
+        self, data: TensorDictBase, scene: TensorDictBase | None = None
+    ) -> dict[str, float]:
         """Writes validity, advantage and value target per group into ``data`` ``[rows, time]``
         (and the navigator's into ``scene``, the self-play rows, when given); returns the explained
         variance of each group's critic over its valid samples."""
