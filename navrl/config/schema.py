@@ -94,6 +94,12 @@ class LidarConfig:
     ``max_range`` (what navrl/deploy/preprocess.py maps a real LaserScan's inf/NaN/0 to).
     ``cull``: cast each beam only against the boxes within range and angle of it (the same readings
     as testing every beam against every box, at a cost that grows with what can be hit).
+    ``cull_compiled_min_pairs``: inside a compiled step (``env.compile``) the culled test runs
+    eagerly (data-dependent shapes) while the dense one compiles, so the step culls only from this
+    many (sensor, box) pairs per scan (batch x K x boxes each sensor sees). Measured on 2 cores
+    (1024 envs, compiled): mixed game (3 072 pairs) 12.7 ms a step dense vs 18.9 culled; swap6 at
+    256 envs (7 680) 10.6 vs 14.0; circle at 256 (14 336) 19.1 vs 21.9; swap6 at 1024 (30 720) 35.9
+    vs 29.4. Eager scans cull at every size (circle at 32 envs: 6.7 ms vs 17.5).
     """
 
     n_beams: int = 360
@@ -102,13 +108,14 @@ class LidarConfig:
     noise_std: float = 0.0
     dropout: float = 0.0
     cull: bool = True
+    cull_compiled_min_pairs: int = 20480
 
 
 # LidarConfig fields that model the sensor's imperfections, not the layout a policy reads.
 LIDAR_NOISE_KEYS = ("noise_std", "dropout")
 # LidarConfig fields that choose between ray casters with bit-identical readings
 # (tests/sim/test_lidar_cull.py): neither what a policy reads nor what a result depends on.
-LIDAR_RESULT_NEUTRAL_KEYS = ("cull",)
+LIDAR_RESULT_NEUTRAL_KEYS = ("cull", "cull_compiled_min_pairs")
 
 
 @dataclass
@@ -295,6 +302,8 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
     _check_range(f"{prefix}.lidar.dropout", cfg.lidar.dropout, 0.0, 1.0)
     if not isinstance(cfg.lidar.cull, bool):
         fail(f"{prefix}.lidar.cull", cfg.lidar.cull, "true or false")
+    if not isinstance(cfg.lidar.cull_compiled_min_pairs, int) or cfg.lidar.cull_compiled_min_pairs < 0:
+        fail(f"{prefix}.lidar.cull_compiled_min_pairs", cfg.lidar.cull_compiled_min_pairs, "an integer >= 0")
     if cfg.adversary_neighbors is not None and cfg.adversary_neighbors < 0:
         fail(f"{prefix}.adversary_neighbors", cfg.adversary_neighbors, "null or an integer >= 0")
     agg = cfg.aggressiveness

@@ -150,6 +150,7 @@ class NavigationGame(EnvBase):
             noise_std=ec.lidar.noise_std,
             dropout=ec.lidar.dropout,
             cull=ec.lidar.cull,
+            cull_compiled_min_pairs=ec.lidar.cull_compiled_min_pairs,
         )
         self.dynamics = GameDynamics(ec, self.world, self.n_navigators, self.n_adversaries)
         # The whole step (physics, LIDAR, rewards) compiles into a few fused kernels. Shapes are

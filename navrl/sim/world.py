@@ -28,7 +28,10 @@ class World:
     ``noise_std`` (m) and ``dropout`` (probability) describe the LIDAR's imperfections: see
     :func:`~navrl.sim.lidar.corrupt_ranges`; :meth:`scan` applies them when given random draws.
     ``cull``: cast each beam only against the boxes it can hit (same readings as the dense test of
-    every beam against every box; see :func:`~navrl.sim.lidar.lidar_scan`).
+    every beam against every box; see :func:`~navrl.sim.lidar.lidar_scan`). The culled test has
+    data-dependent shapes, so it runs eagerly even inside a compiled step, where the dense test
+    fuses into a few kernels: a compiled scan with fewer than ``cull_compiled_min_pairs``
+    (sensor, box) pairs (batch x K x boxes each sensor sees) uses the dense test.
     """
 
     def __init__(
@@ -41,9 +44,11 @@ class World:
         noise_std: float = 0.0,
         dropout: float = 0.0,
         cull: bool = True,
+        cull_compiled_min_pairs: int = 0,
     ) -> None:
         self.arena = arena
         self.cull = bool(cull)
+        self.cull_compiled_min_pairs = int(cull_compiled_min_pairs)
         self.max_range = float(max_range)
         self.noise_std, self.dropout = float(noise_std), float(dropout)
         angles = beam_angles(n_beams, dtype=dtype, device=device)
@@ -110,6 +115,9 @@ class World:
             if visible is not None:
                 visible = torch.cat((visible, visible.new_ones(shape)), -1)
         noisy = self.noisy
+        cull = self.cull
+        if cull and torch.compiler.is_compiling():
+            cull = math.prod(center.shape[:-1]) >= self.cull_compiled_min_pairs  # static under compile
         ranges = lidar_scan(
             pose[..., :n_sensors, :],
             center,
@@ -120,7 +128,7 @@ class World:
             self.arena.half,
             math.inf if noisy else self.max_range,  # noise goes on before the clip
             visible,
-            self.cull,
+            cull,
         )
         if not noisy:
             return ranges

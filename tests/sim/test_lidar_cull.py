@@ -139,3 +139,28 @@ def test_env_cull_key_selects_the_ray_caster_and_is_validated():
         make_env("swap6", num_envs=2, **{"env.lidar.cull": "maybe"})
     with pytest.raises(ConfigError, match=r"env.lidar.cull=1: allowed true or false"):
         validate_env(EnvConfig(lidar=LidarConfig(cull=1)))
+
+
+@pytest.mark.parametrize(("rows", "culled"), [(4, False), (8, True)])
+def test_a_compiled_scan_culls_only_from_cull_compiled_min_pairs(monkeypatch, rows, culled):
+    """Inside a compiled step the dense test fuses and the culled one runs eagerly, so the world
+    culls there only from ``cull_compiled_min_pairs`` (sensor, box) pairs; eager scans always cull."""
+    import navrl.sim.world as world_module
+
+    seen = []
+
+    def spy(*args):
+        seen.append(args[-1])
+        return lidar_scan(*args)
+
+    monkeypatch.setattr(world_module, "lidar_scan", spy)
+    world = World(Arena(10.0, Obstacles.empty()), 360, 3.5, cull=True, cull_compiled_min_pairs=8 * 2 * 3)
+    pose = torch.zeros(rows, 4, 3)
+    pose[..., 0] = torch.arange(4.0) * 1.5  # 2 sensors, each seeing 3 other boxes: rows x 6 pairs
+    half = torch.full((rows, 4), 0.2)
+    world.scan(pose, half, 2)
+    monkeypatch.setattr(torch.compiler, "is_compiling", lambda: True)
+    world.scan(pose, half, 2)
+    assert seen == [True, culled]
+    with pytest.raises(ConfigError, match=r"env.lidar.cull_compiled_min_pairs=-1: allowed an integer >= 0"):
+        validate_env(EnvConfig(lidar=LidarConfig(cull_compiled_min_pairs=-1)))
