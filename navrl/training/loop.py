@@ -137,7 +137,7 @@ class Trainer:
             cfg.scene_rows.loss_weight,
         )
         self.scene_policy = self.navigator if scene_game is not None else None
-        self._scene_iter = None  # the self-play rows' batches while run() collects
+        self._scenes = self._scene_iter = None  # the self-play rows' collector while run() collects
         self.validator = (
             Validator(cfg.validation, dataclasses.replace(game, device=str(self.device)))
             if cfg.validation.every > 0 and not self.frozen
@@ -187,7 +187,7 @@ class Trainer:
         if remaining > 0:
             collector = self._collector(remaining)
             scenes = self._scene_batches(remaining)
-            self._scene_iter = iter(scenes) if scenes is not None else None
+            self._scenes, self._scene_iter = scenes, iter(scenes) if scenes is not None else None
             bar = tqdm(total=cfg.iterations, initial=self.iteration, desc="training", unit="it")
             try:
                 with stop.on_signals():
@@ -209,7 +209,7 @@ class Trainer:
                 collector.shutdown()
                 if scenes is not None:
                     scenes.shutdown()
-                self._scene_iter = None
+                self._scenes = self._scene_iter = None
                 bar.close()
         if stop.requested:
             summary = self.interrupted_summary(time.perf_counter() - start, stop.signal_name)
@@ -252,6 +252,8 @@ class Trainer:
         self.frames += frames
         self.tau.set(self.schedule(self.progress()))
         collector.update_policy_weights_()
+        if self._scenes is not None:  # a no-op unless it holds a copy (collector.device != train_device)
+            self._scenes.update_policy_weights_()
         wall = done - tick
         stats |= {
             "iteration": self.iteration,
