@@ -142,7 +142,8 @@ class SceneRowsConfig:
     a multi-robot ``layout`` in which every one of ``navigators`` robots runs the learned navigator
     and no adversary plays. Their samples join the navigator's PPO loss (weight ``loss_weight``),
     valued by a critic of their own, so the policy is also rewarded for manners among robots that
-    avoid it back, which the game alone never asks for."""
+    avoid it back, which the game alone never asks for. A frozen navigator (best-response runs)
+    collects none: nothing there learns from them."""
 
     envs: int = 0  # 0: off
     layout: str = "random"  # random, circle or swap6 (swap6 holds 6 robots)
