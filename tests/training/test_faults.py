@@ -240,12 +240,12 @@ def test_sigterm_mid_update_abandons_it_and_checkpoints_the_last_whole_iteration
             seen["generator"] = trainer.generator.get_state()
         return original_update(*args, **kwargs)
 
-    def step_then_signal(learner, batch):
+    def step_then_signal(learner, batch, *rest):
         if trainer.iteration == 2:
             seen["steps"] += 1
             if seen["steps"] == 3:
                 os.kill(os.getpid(), signal.SIGTERM)  # the handler sets the flag; the next check sees it
-        return original(learner, batch)
+        return original(learner, batch, *rest)
 
     trainer.learner._step, trainer.learner.update = step_then_signal, update
     summary = trainer.run()
