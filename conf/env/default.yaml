@@ -30,6 +30,7 @@ lidar:
   dropout: 0.0     # probability that a beam reads "no return" (= max_range, as the deploy path maps it)
   cull: true       # test each beam only against the boxes it can hit (same readings as all boxes x all beams)
   cull_compiled_min_pairs: 20480  # compiled steps cull from this many (sensor, box) pairs; dense below (faster there)
+  cull_eager_min_pairs: 384       # the same for eager scans (resets, env.compile=false)
 aggressiveness:    # [value at tau=0, value at tau=1], linear in between
   max_speed: [0.0, 1.5]
   side: [0.1, 0.4]

@@ -99,7 +99,10 @@ class LidarConfig:
     many (sensor, box) pairs per scan (batch x K x boxes each sensor sees). Measured on 2 cores
     (1024 envs, compiled): mixed game (3 072 pairs) 12.7 ms a step dense vs 18.9 culled; swap6 at
     256 envs (7 680) 10.6 vs 14.0; circle at 256 (14 336) 19.1 vs 21.9; swap6 at 1024 (30 720) 35.9
-    vs 29.4. Eager scans cull at every size (circle at 32 envs: 6.7 ms vs 17.5).
+    vs 29.4. ``cull_eager_min_pairs``: the same for eager scans (resets, uncompiled envs), where
+    the cull's fixed cost of a few dozen small ops wins from a few hundred pairs (one scan, eager:
+    mixed 64 rows (192 pairs) 2.02 ms culled vs 1.16 dense, 256 rows (768) 2.57 vs 3.53; swap6 4
+    rows (120) 1.24 vs 0.91, 16 rows (480) 1.49 vs 1.82, 256 rows (7 680) 5.59 vs 52.3).
     """
 
     n_beams: int = 360
@@ -109,13 +112,14 @@ class LidarConfig:
     dropout: float = 0.0
     cull: bool = True
     cull_compiled_min_pairs: int = 20480
+    cull_eager_min_pairs: int = 384
 
 
 # LidarConfig fields that model the sensor's imperfections, not the layout a policy reads.
 LIDAR_NOISE_KEYS = ("noise_std", "dropout")
 # LidarConfig fields that choose between ray casters with bit-identical readings
 # (tests/sim/test_lidar_cull.py): neither what a policy reads nor what a result depends on.
-LIDAR_RESULT_NEUTRAL_KEYS = ("cull", "cull_compiled_min_pairs")
+LIDAR_RESULT_NEUTRAL_KEYS = ("cull", "cull_compiled_min_pairs", "cull_eager_min_pairs")
 
 
 @dataclass
@@ -302,8 +306,10 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
     _check_range(f"{prefix}.lidar.dropout", cfg.lidar.dropout, 0.0, 1.0)
     if not isinstance(cfg.lidar.cull, bool):
         fail(f"{prefix}.lidar.cull", cfg.lidar.cull, "true or false")
-    if not isinstance(cfg.lidar.cull_compiled_min_pairs, int) or cfg.lidar.cull_compiled_min_pairs < 0:
-        fail(f"{prefix}.lidar.cull_compiled_min_pairs", cfg.lidar.cull_compiled_min_pairs, "an integer >= 0")
+    for key in ("cull_compiled_min_pairs", "cull_eager_min_pairs"):
+        value = getattr(cfg.lidar, key)
+        if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+            fail(f"{prefix}.lidar.{key}", value, "an integer >= 0")
     if cfg.adversary_neighbors is not None and cfg.adversary_neighbors < 0:
         fail(f"{prefix}.adversary_neighbors", cfg.adversary_neighbors, "null or an integer >= 0")
     agg = cfg.aggressiveness

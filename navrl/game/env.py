@@ -151,6 +151,7 @@ class NavigationGame(EnvBase):
             dropout=ec.lidar.dropout,
             cull=ec.lidar.cull,
             cull_compiled_min_pairs=ec.lidar.cull_compiled_min_pairs,
+            cull_eager_min_pairs=ec.lidar.cull_eager_min_pairs,
         )
         self.dynamics = GameDynamics(ec, self.world, self.n_navigators, self.n_adversaries)
         # The whole step (physics, LIDAR, rewards) compiles into a few fused kernels. Shapes are

@@ -31,7 +31,9 @@ class World:
     every beam against every box; see :func:`~navrl.sim.lidar.lidar_scan`). The culled test has
     data-dependent shapes, so it runs eagerly even inside a compiled step, where the dense test
     fuses into a few kernels: a compiled scan with fewer than ``cull_compiled_min_pairs``
-    (sensor, box) pairs (batch x K x boxes each sensor sees) uses the dense test.
+    (sensor, box) pairs (batch x K x boxes each sensor sees) uses the dense test, and an eager one
+    with fewer than ``cull_eager_min_pairs`` (where the cull's fixed cost of a few dozen small ops
+    exceeds what it saves).
     """
 
     def __init__(
@@ -45,10 +47,12 @@ class World:
         dropout: float = 0.0,
         cull: bool = True,
         cull_compiled_min_pairs: int = 0,
+        cull_eager_min_pairs: int = 0,
     ) -> None:
         self.arena = arena
         self.cull = bool(cull)
         self.cull_compiled_min_pairs = int(cull_compiled_min_pairs)
+        self.cull_eager_min_pairs = int(cull_eager_min_pairs)
         self.max_range = float(max_range)
         self.noise_std, self.dropout = float(noise_std), float(dropout)
         angles = beam_angles(n_beams, dtype=dtype, device=device)
@@ -116,8 +120,11 @@ class World:
                 visible = torch.cat((visible, visible.new_ones(shape)), -1)
         noisy = self.noisy
         cull = self.cull
-        if cull and torch.compiler.is_compiling():
-            cull = math.prod(center.shape[:-1]) >= self.cull_compiled_min_pairs  # static under compile
+        if cull:  # shapes are static under compile, so is this choice
+            least = (
+                self.cull_compiled_min_pairs if torch.compiler.is_compiling() else self.cull_eager_min_pairs
+            )
+            cull = math.prod(center.shape[:-1]) >= least
         ranges = lidar_scan(
             pose[..., :n_sensors, :],
             center,

@@ -141,10 +141,11 @@ def test_env_cull_key_selects_the_ray_caster_and_is_validated():
         validate_env(EnvConfig(lidar=LidarConfig(cull=1)))
 
 
-@pytest.mark.parametrize(("rows", "culled"), [(4, False), (8, True)])
-def test_a_compiled_scan_culls_only_from_cull_compiled_min_pairs(monkeypatch, rows, culled):
+@pytest.mark.parametrize(("rows", "culled"), [(1, (False, False)), (4, (True, False)), (8, (True, True))])
+def test_a_scan_culls_only_from_its_min_pairs(monkeypatch, rows, culled):
     """Inside a compiled step the dense test fuses and the culled one runs eagerly, so the world
-    culls there only from ``cull_compiled_min_pairs`` (sensor, box) pairs; eager scans always cull."""
+    culls there only from ``cull_compiled_min_pairs`` (sensor, box) pairs, and eagerly from
+    ``cull_eager_min_pairs``."""
     import navrl.sim.world as world_module
 
     seen = []
@@ -154,13 +155,22 @@ def test_a_compiled_scan_culls_only_from_cull_compiled_min_pairs(monkeypatch, ro
         return lidar_scan(*args)
 
     monkeypatch.setattr(world_module, "lidar_scan", spy)
-    world = World(Arena(10.0, Obstacles.empty()), 360, 3.5, cull=True, cull_compiled_min_pairs=8 * 2 * 3)
+    world = World(
+        Arena(10.0, Obstacles.empty()),
+        360,
+        3.5,
+        cull=True,
+        cull_compiled_min_pairs=48,
+        cull_eager_min_pairs=12,
+    )
     pose = torch.zeros(rows, 4, 3)
     pose[..., 0] = torch.arange(4.0) * 1.5  # 2 sensors, each seeing 3 other boxes: rows x 6 pairs
     half = torch.full((rows, 4), 0.2)
     world.scan(pose, half, 2)
     monkeypatch.setattr(torch.compiler, "is_compiling", lambda: True)
     world.scan(pose, half, 2)
-    assert seen == [True, culled]
+    assert tuple(seen) == culled
     with pytest.raises(ConfigError, match=r"env.lidar.cull_compiled_min_pairs=-1: allowed an integer >= 0"):
         validate_env(EnvConfig(lidar=LidarConfig(cull_compiled_min_pairs=-1)))
+    with pytest.raises(ConfigError, match=r"env.lidar.cull_eager_min_pairs=1.5: allowed an integer >= 0"):
+        validate_env(EnvConfig(lidar=LidarConfig(cull_eager_min_pairs=1.5)))
