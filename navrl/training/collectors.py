@@ -66,22 +66,31 @@ def worker_games(cfg: TrainConfig, iteration: int = 0) -> list[GameConfig]:
     ]
 
 
+# Every single-process collector: the policy is navrl's own (no spec checks, no env transforms).
+LOCAL_OPTIONS = {"trust_policy": True, "auto_register_policy_transforms": False}
+
+
+def _common(cfg: TrainConfig, policy: TensorDictModuleBase, frames: int, iterations: int) -> dict:
+    """Collector arguments of ``iterations`` batches of ``frames`` frames on ``collector.device``."""
+    device = torch.device(resolve_device(cfg.collector.device))
+    return {
+        "policy": policy,
+        "frames_per_batch": frames,
+        "total_frames": iterations * frames,
+        "device": device,
+        "storing_device": device,
+    }
+
+
 def make_collector(
     cfg: TrainConfig, policy: TensorDictModuleBase, iterations: int, iteration: int = 0
 ) -> BaseCollector:
     """A collector yielding ``iterations`` batches of ``cfg.frames_per_iteration`` frames each,
     on ``collector.device``; ``iteration`` (where a resumed run starts) offsets the seeds."""
-    device = torch.device(resolve_device(cfg.collector.device))
-    common = {
-        "policy": policy,
-        "frames_per_batch": cfg.frames_per_iteration,
-        "total_frames": iterations * cfg.frames_per_iteration,
-        "device": device,
-        "storing_device": device,
-    }
+    common = _common(cfg, policy, cfg.frames_per_iteration, iterations)
     if cfg.collector.kind == "distributed":
         return _distributed(cfg, iteration, **common)
-    local = {**common, "trust_policy": True, "auto_register_policy_transforms": False}
+    local = common | LOCAL_OPTIONS
     if cfg.collector.workers == 1:
         collector = Collector(EnvFactory(cfg.game()), **local)
     else:
@@ -100,18 +109,8 @@ def make_scene_collector(
     game = cfg.scene_game()
     if game is None:
         return None
-    device = torch.device(resolve_device(cfg.collector.device))
     frames = cfg.scene_rows.envs * cfg.scene_rows.horizon
-    collector = Collector(
-        EnvFactory(game),
-        policy=policy,
-        frames_per_batch=frames,
-        total_frames=iterations * frames,
-        device=device,
-        storing_device=device,
-        trust_policy=True,
-        auto_register_policy_transforms=False,
-    )
+    collector = Collector(EnvFactory(game), **_common(cfg, policy, frames, iterations), **LOCAL_OPTIONS)
     collector.set_seed(game.seed + iteration)
     return collector
 
@@ -141,7 +140,7 @@ def _distributed(cfg: TrainConfig, iteration: int, **common) -> BaseCollector:
     collector = (DistributedCollector if source is None else _mirrored_collector_class())(
         [EnvFactory(g) for g in worker_games(cfg, iteration)],
         collector_class=Collector,
-        collector_kwargs={"trust_policy": True, "auto_register_policy_transforms": False},
+        collector_kwargs=dict(LOCAL_OPTIONS),
         sync=True,
         launcher=c.launcher,
         backend=c.backend,

@@ -36,23 +36,9 @@ from navrl.training.metrics import batch_metrics
 from navrl.training.plots import plot_training_curves
 from navrl.training.ppo import PPOLearner, UpdateAbandoned
 from navrl.training.signals import StopRequest
-from navrl.training.validation import Validator
+from navrl.training.validation import Validator, placed_scene
 
 __all__ = ["EnvFactory", "Trainer", "config_dict"]
-
-
-def _probe_scene(game, device: torch.device) -> NavigationGame:
-    """One row of the self-play scene, built and placed: a layout the arena cannot hold fails here."""
-    from navrl.config.schema import ConfigError, fail
-    from navrl.sim.layouts import LayoutError
-
-    try:
-        probe = NavigationGame(dataclasses.replace(game, num_envs=1), device=device)
-        probe.reset()
-    except (ConfigError, LayoutError) as err:
-        layout = game.scenario.layout
-        fail("scene_rows.navigators", game.scenario.n_navigators, f"a {layout} scene the arena holds ({err})")
-    return probe
 
 
 def config_dict(cfg: TrainConfig) -> dict[str, Any]:
@@ -100,7 +86,7 @@ class Trainer:
         # The navigator's self-play rows (scene_rows): their own env, and a critic of their own.
         scene_game = None if self.frozen else cfg.scene_game()
         if scene_game is not None:
-            scene_probe = _probe_scene(scene_game, self.device)
+            scene_probe = placed_scene(scene_game, "scene_rows.navigators", self.device)
             self.modules["navigator_scene_critic"] = make_navigator_critic(
                 scene_probe.full_observation_spec, cfg.model
             )
@@ -136,7 +122,6 @@ class Trainer:
             self.modules.get("navigator_scene_critic"),
             cfg.scene_rows.loss_weight,
         )
-        self.scene_policy = self.navigator if scene_game is not None else None
         self._scenes = self._scene_iter = None  # the self-play rows' collector while run() collects
         self.validator = (
             Validator(cfg.validation, dataclasses.replace(game, device=str(self.device)))
@@ -162,9 +147,9 @@ class Trainer:
 
     def _scene_batches(self, remaining: int):
         """The self-play rows' collector of the next ``remaining`` iterations (None when off)."""
-        if self.scene_policy is None:
+        if "navigator_scene_critic" not in self.modules:
             return None
-        return make_scene_collector(self.cfg, self.scene_policy, remaining, self.iteration)
+        return make_scene_collector(self.cfg, self.navigator, remaining, self.iteration)
 
     # -- the loop -------------------------------------------------------------------------
     def run(self) -> dict[str, Any]:

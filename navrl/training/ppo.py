@@ -8,7 +8,6 @@ are normalised per paradigm.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections import defaultdict
 from collections.abc import Callable
@@ -70,6 +69,7 @@ def _make_learner(
     clip_sets: dict[str, list[nn.Parameter]],
     paradigms: tuple[int, ...] | None,
     extra_params: list[nn.Parameter] = (),
+    optimizer: torch.optim.Optimizer | None = None,
 ) -> GroupLearner:
     keys = group_keys(group)
     loss = ClipPPOLoss(
@@ -90,8 +90,8 @@ def _make_learner(
     gae.set_keys(
         **{k: keys[k] for k in ("reward", "value", "done", "terminated", "advantage", "value_target")}
     )
-    params = list(loss.parameters()) + list(extra_params)
-    optimizer = torch.optim.Adam(params, lr=cfg.lr)
+    if optimizer is None:  # a shared one may be given (the scene rows step with the navigator's)
+        optimizer = torch.optim.Adam([*loss.parameters(), *extra_params], lr=cfg.lr)
     return GroupLearner(group, actor, critic, loss, gae, optimizer, clip_sets, paradigms)
 
 
@@ -141,8 +141,10 @@ class PPOLearner:
             )
             if scene_critic is not None:
                 # Same actor, its own critic; one optimiser (the navigator's) steps both losses.
-                scene = _make_learner("navigator", navigator_actor, scene_critic, cfg, {}, None)
-                self.scene = dataclasses.replace(scene, optimizer=self.learners["navigator"].optimizer)
+                shared = self.learners["navigator"].optimizer
+                self.scene = _make_learner(
+                    "navigator", navigator_actor, scene_critic, cfg, {}, None, optimizer=shared
+                )
         if adversary_actor is not None and adversary_critic is not None:
             sets = {
                 f"/p{p}": paradigm_parameters(adversary_actor, p) + paradigm_parameters(adversary_critic, p)
@@ -298,7 +300,7 @@ class PPOLearner:
                 continue
             out = loss_module(part)
             loss = out["loss_objective"] + out["loss_critic"] + out.get("loss_entropy", 0.0)
-            loss = loss * weight if weight != 1.0 else loss
+            loss = loss * weight
             total = loss if total is None else total + loss
             for key in ("loss_objective", "loss_critic", "entropy", "kl_approx", "clip_fraction"):
                 if key in out.keys():

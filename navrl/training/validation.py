@@ -32,6 +32,17 @@ from navrl.training.evaluate import run_episodes
 SCENE_NAVIGATORS = {"swap6": 6}
 
 
+def placed_scene(game: GameConfig, key: str, device: str | torch.device | None = None) -> NavigationGame:
+    """One row of a multi-robot scene, validated, built and placed (the probe env, for its specs).
+    A scene the arena cannot hold raises ConfigError naming ``key`` with the scene's robot count."""
+    try:
+        probe = NavigationGame(dataclasses.replace(validate(game), num_envs=1), device=device)
+        probe.reset()
+    except (ConfigError, LayoutError) as err:
+        fail(key, game.scenario.n_navigators, f"a {game.scenario.layout} scene the arena holds ({err})")
+    return probe
+
+
 class Validator:
     """Scores a navigator on the validation slice of ``cfg`` (see the module docstring)."""
 
@@ -52,12 +63,9 @@ class Validator:
         for layout in cfg.scenes:
             n = SCENE_NAVIGATORS.get(layout, cfg.scene_navigators)
             scenario = ScenarioConfig(name=layout, layout=layout, n_navigators=n, n_adversaries=0)
-            try:
-                scene = validate(dataclasses.replace(self.game, env=scene_env, scenario=scenario))
-                NavigationGame(dataclasses.replace(scene, num_envs=1)).reset()
-            except (ConfigError, LayoutError) as err:
-                fail("validation.scene_navigators", n, f"a {layout} scene the arena holds ({err})")
-            self.scenes[layout] = scene
+            scene = dataclasses.replace(self.game, env=scene_env, scenario=scenario)
+            placed_scene(scene, "validation.scene_navigators")
+            self.scenes[layout] = validate(scene)
 
     @torch.no_grad()
     def __call__(
