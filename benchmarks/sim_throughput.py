@@ -17,6 +17,14 @@ it), so neighbours start S m apart at every N and a culled scan should cost the 
     python benchmarks/sim_throughput.py --batches 64 1024 --modes eager
     python benchmarks/sim_throughput.py --crowd-only --crowd 6 12 24 --modes eager
     python benchmarks/sim_throughput.py --crowd-only --crowd-spacing 1.5 --modes eager
+    python benchmarks/sim_throughput.py --vmas --batches 1024 --scenarios swap6 --crowd
+
+``--vmas`` (needs ``pip install -e '.[bench]'``; never a runtime dependency) times VMAS's navigation
+scenario in the same run, with the swap's robots and beams (6 agents, 360 LIDAR rays), through
+torchrl's ``VmasEnv`` (``step_and_maybe_reset`` and ``rollout``, the same plumbing as navrl's), and
+prints navrl-swap6 / VMAS ratios for each batch size. Every cell also times ``env.rollout(N)`` with
+random actions (``--rollout-steps``), torchrl's generic loop, which pays the tensordict work navrl's
+collectors avoid.
 """
 
 from __future__ import annotations
@@ -35,15 +43,15 @@ import navrl
 SCENARIOS = {"adversarial": "mixed", "swap6": "swap6"}
 
 
-def time_env(scenario: str, num_envs: int, compiled: bool, seconds: float, **overrides) -> dict:
-    """Steps one env with fresh random actions; returns env-steps/s and step latency (ms)."""
-    env = navrl.make_env(scenario, num_envs=num_envs, seed=0, tau=1.0, compile=compiled, **overrides)
-    specs = {g: env.full_action_spec[g, "action"] for g in env.group_map}
+def time_steps(env, num_envs: int, seconds: float, rollout_steps: int) -> dict:
+    """Times ``env.step_and_maybe_reset`` with fresh random actions, then ``env.rollout``; returns
+    env-steps/s (both), step latency and CPU time a step (ms), warm-up seconds. Any torchrl env."""
+    specs = {key: env.full_action_spec[key] for key in env.full_action_spec.keys(True, True)}
     td = env.reset()
 
     def step(td):
-        for group, spec in specs.items():
-            td[group, "action"] = spec.rand()
+        for key, spec in specs.items():
+            td[key] = spec.rand()
         return env.step_and_maybe_reset(td)[1]
 
     t0 = time.perf_counter()
@@ -57,6 +65,32 @@ def time_env(scenario: str, num_envs: int, compiled: bool, seconds: float, **ove
     elapsed = time.perf_counter() - start
     # CPU seconds of this process (all its threads): on a shared machine, steadier than wall time.
     cpu = time.process_time() - cpu
+    rollout_rate = float("nan")
+    if rollout_steps:
+        start = time.perf_counter()
+        env.rollout(rollout_steps, break_when_any_done=False)
+        rollout_rate = num_envs * rollout_steps / (time.perf_counter() - start)
+    return {
+        "num_envs": num_envs,
+        "env_steps_per_s": num_envs * n / elapsed,
+        "rollout_env_steps_per_s": rollout_rate,
+        "step_ms": elapsed / n * 1e3,
+        "cpu_ms": cpu / n * 1e3,
+        "warmup_s": warmup,
+        "timed_steps": n,
+        "_td": td,
+    }
+
+
+def time_env(
+    scenario: str, num_envs: int, compiled: bool, seconds: float, rollout_steps: int = 0, **overrides
+) -> dict:
+    """Steps one navrl env with fresh random actions; returns env-steps/s (``step_and_maybe_reset``
+    and, when ``rollout_steps``, ``env.rollout``), step latency (ms) and the step kernel's (ms)."""
+    env = navrl.make_env(scenario, num_envs=num_envs, seed=0, tau=1.0, compile=compiled, **overrides)
+    timed = time_steps(env, num_envs, seconds, rollout_steps)
+    td = timed.pop("_td")
+    specs = {g: env.full_action_spec[g, "action"] for g in env.group_map}
     # The step kernel alone (physics, collisions, LIDAR, rewards), without torchrl or resets.
     args = (
         env._pose,
@@ -77,17 +111,48 @@ def time_env(scenario: str, num_envs: int, compiled: bool, seconds: float, **ove
         env._advance(*args, *cmds, noise)
         m += 1
     kernel_ms = (time.perf_counter() - start) / m * 1e3
-    return {
-        "scenario": scenario,
-        "num_envs": num_envs,
-        "mode": "compiled" if compiled else "eager",
-        "env_steps_per_s": num_envs * n / elapsed,
-        "step_ms": elapsed / n * 1e3,
-        "cpu_ms": cpu / n * 1e3,
-        "kernel_ms": kernel_ms,
-        "warmup_s": warmup,
-        "timed_steps": n,
-    }
+    return {"scenario": scenario, "mode": "compiled" if compiled else "eager", **timed, "kernel_ms": kernel_ms}
+
+
+def time_vmas(num_envs: int, seconds: float, rollout_steps: int, n_agents: int = 6, rays: int = 360) -> dict:
+    """VMAS navigation with ``n_agents`` agents and ``rays`` LIDAR rays through torchrl's VmasEnv
+    (episodes of 100 steps, as navrl's plumbing resets); the same figures as ``time_env``."""
+    from torchrl.envs.libs.vmas import VmasEnv
+
+    env = VmasEnv(
+        "navigation",
+        num_envs=num_envs,
+        n_agents=n_agents,
+        n_lidar_rays=rays,
+        max_steps=100,
+        continuous_actions=True,
+        device="cpu",
+        seed=0,
+    )
+    timed = time_steps(env, num_envs, seconds, rollout_steps)
+    timed.pop("_td")
+    return {"scenario": f"vmas_navigation_{n_agents}x{rays}", "mode": "eager", **timed, "kernel_ms": float("nan")}
+
+
+def vmas_ratios(rows: list[dict], vmas_rows: list[dict]) -> list[dict]:
+    """navrl swap6 / VMAS throughput at each batch size both ran, per mode; prints and returns them."""
+    out = []
+    for v in vmas_rows:
+        for r in rows:
+            if r["scenario"] != "swap6" or r["num_envs"] != v["num_envs"]:
+                continue
+            ratio = {
+                "num_envs": v["num_envs"],
+                "navrl_mode": r["mode"],
+                "step_and_maybe_reset": r["env_steps_per_s"] / v["env_steps_per_s"],
+                "rollout": r["rollout_env_steps_per_s"] / v["rollout_env_steps_per_s"],
+            }
+            out.append(ratio)
+            print(
+                f"swap6 ({r['mode']}) / VMAS navigation at {v['num_envs']} envs: "
+                f"step_and_maybe_reset {ratio['step_and_maybe_reset']:.1f}x, rollout {ratio['rollout']:.1f}x"
+            )
+    return out
 
 
 def crowd_layout(n: int, spacing: float | None) -> dict:
@@ -178,24 +243,46 @@ def main() -> None:
         "--rounds", type=int, default=3, help="interleaved dense/culled rounds per crowd cell"
     )
     parser.add_argument("--crowd-only", action="store_true", help="skip the scenario grid")
+    parser.add_argument(
+        "--rollout-steps", type=int, default=50, help="steps of the timed env.rollout a cell (0: skip it)"
+    )
+    parser.add_argument(
+        "--vmas", action="store_true", help="also time VMAS navigation (6 agents, 360 rays) at --batches"
+    )
     args = parser.parse_args()
+    if args.vmas:
+        try:
+            import vmas  # noqa: F401
+        except ImportError:
+            parser.exit(2, "--vmas needs vmas: pip install -e '.[bench]'\n")
     if args.crowd_only:
         args.scenarios = []
     rows = []
-    header = f"{'scenario':<12} {'envs':>5} {'mode':<9} {'env-steps/s':>12} {'step ms':>9} {'kernel ms':>9}"
+    header = f"{'scenario':<12} {'envs':>5} {'mode':<9} {'env-steps/s':>12} {'rollout/s':>10} {'step ms':>9}"
+    header += f" {'kernel ms':>9}"
     print(header)
     print("-" * len(header))
+
+    def show(name: str, r: dict) -> None:
+        print(
+            f"{name:<12} {r['num_envs']:>5} {r['mode']:<9} {r['env_steps_per_s']:>12,.0f} "
+            f"{r['rollout_env_steps_per_s']:>10,.0f} {r['step_ms']:>9.2f} {r['kernel_ms']:>9.2f}",
+            flush=True,
+        )
+
     for name in args.scenarios:
         for b in args.batches:
             for mode in args.modes:
-                r = time_env(SCENARIOS[name], b, mode == "compiled", args.seconds)
+                r = time_env(SCENARIOS[name], b, mode == "compiled", args.seconds, args.rollout_steps)
                 r["scenario"] = name
                 rows.append(r)
-                print(
-                    f"{name:<12} {b:>5} {mode:<9} {r['env_steps_per_s']:>12,.0f} "
-                    f"{r['step_ms']:>9.2f} {r['kernel_ms']:>9.2f}",
-                    flush=True,
-                )
+                show(name, r)
+    vmas_rows, ratios = [], []
+    if args.vmas:
+        for b in args.batches:
+            vmas_rows.append(time_vmas(b, args.seconds, args.rollout_steps))
+            show("vmas_nav6", vmas_rows[-1])
+        ratios = vmas_ratios(rows, vmas_rows)
     crowd = []
     if args.crowd:
         crowd = crowd_table(
@@ -217,7 +304,7 @@ def main() -> None:
     }
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"meta": meta, "results": rows, "crowd": crowd}, indent=2))
+    out.write_text(json.dumps({"meta": meta, "results": rows, "crowd": crowd, "vmas": vmas_rows, "vmas_ratios": ratios}, indent=2))
     print(f"\nwrote {out}")
 
 
