@@ -111,7 +111,12 @@ def time_env(
         env._advance(*args, *cmds, noise)
         m += 1
     kernel_ms = (time.perf_counter() - start) / m * 1e3
-    return {"scenario": scenario, "mode": "compiled" if compiled else "eager", **timed, "kernel_ms": kernel_ms}
+    return {
+        "scenario": scenario,
+        "mode": "compiled" if compiled else "eager",
+        **timed,
+        "kernel_ms": kernel_ms,
+    }
 
 
 def time_vmas(num_envs: int, seconds: float, rollout_steps: int, n_agents: int = 6, rays: int = 360) -> dict:
@@ -131,7 +136,12 @@ def time_vmas(num_envs: int, seconds: float, rollout_steps: int, n_agents: int =
     )
     timed = time_steps(env, num_envs, seconds, rollout_steps)
     timed.pop("_td")
-    return {"scenario": f"vmas_navigation_{n_agents}x{rays}", "mode": "eager", **timed, "kernel_ms": float("nan")}
+    return {
+        "scenario": f"vmas_navigation_{n_agents}x{rays}",
+        "mode": "eager",
+        **timed,
+        "kernel_ms": float("nan"),
+    }
 
 
 def vmas_ratios(rows: list[dict], vmas_rows: list[dict]) -> list[dict]:
@@ -304,7 +314,12 @@ def main() -> None:
     }
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"meta": meta, "results": rows, "crowd": crowd, "vmas": vmas_rows, "vmas_ratios": ratios}, indent=2))
+    out.write_text(
+        json.dumps(
+            {"meta": meta, "results": rows, "crowd": crowd, "vmas": vmas_rows, "vmas_ratios": ratios},
+            indent=2,
+        )
+    )
     print(f"\nwrote {out}")
 
 
