@@ -10,6 +10,7 @@ max_steps: 200     # time limit per episode in training (truncation), steps
 adversary_crash: remove
 check_actions: true
 compile: true      # torch.compile the whole step (faster at every batch size measured)
+tune_allocator: true  # glibc malloc keeps step-sized buffers (navrl/runtime.py): faster steps, no result change
 # Adversaries observe the protagonist + their nearest `adversary_neighbors` other adversaries
 # (null: all of them). Evaluation sets it to what a learned adversary policy was trained with.
 adversary_neighbors: null

@@ -120,6 +120,8 @@ LIDAR_NOISE_KEYS = ("noise_std", "dropout")
 # LidarConfig fields that choose between ray casters with bit-identical readings
 # (tests/sim/test_lidar_cull.py): neither what a policy reads nor what a result depends on.
 LIDAR_RESULT_NEUTRAL_KEYS = ("cull", "cull_compiled_min_pairs", "cull_eager_min_pairs")
+# EnvConfig fields that are process settings (navrl/runtime.py): they change speed, not readings.
+ENV_RESULT_NEUTRAL_KEYS = ("tune_allocator",)
 
 
 @dataclass
@@ -198,6 +200,10 @@ class EnvConfig:
     # torch.compile the step (physics + LIDAR + rewards): faster at every batch size measured in
     # benchmarks/sim_throughput.py (about 4x at 1024 envs); the first step pays the compile time.
     compile: bool = True
+    # Keep glibc malloc from unmapping and re-faulting step-sized buffers (navrl/runtime.py): the
+    # mixed game at 1024 envs steps in 9-10 ms instead of 12-14. A process setting, applied when an
+    # env is built; changes no result.
+    tune_allocator: bool = True
     # Each adversary observes the navigators (protagonist first) plus its nearest
     # `adversary_neighbors` other adversaries (null: all M-1 of them, in agent order). Lets a policy
     # trained with M adversaries (M-1 neighbours) drive crowds of any size.
@@ -304,6 +310,9 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
     _check_range(f"{prefix}.lidar.max_range", cfg.lidar.max_range, 0.0, low_open=True)
     _check_range(f"{prefix}.lidar.noise_std", cfg.lidar.noise_std, 0.0)
     _check_range(f"{prefix}.lidar.dropout", cfg.lidar.dropout, 0.0, 1.0)
+    for key in ("compile", "check_actions", "tune_allocator"):
+        if not isinstance(getattr(cfg, key), bool):
+            fail(f"{prefix}.{key}", getattr(cfg, key), "true or false")
     if not isinstance(cfg.lidar.cull, bool):
         fail(f"{prefix}.lidar.cull", cfg.lidar.cull, "true or false")
     for key in ("cull_compiled_min_pairs", "cull_eager_min_pairs"):

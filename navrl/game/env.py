@@ -14,6 +14,7 @@ from navrl.game.observations import adversary_view_size, goal_polar
 from navrl.game.rewards import ADVERSARY_TERMS, NAVIGATOR_TERMS
 from navrl.game.specs import make_specs
 from navrl.game.toolchain import compile_usable
+from navrl.runtime import tune_allocator
 from navrl.sim import Arena, Obstacles, World
 from navrl.sim.layouts import (
     BLOCKING,
@@ -79,6 +80,8 @@ class NavigationGame(EnvBase):
 
     def __init__(self, cfg: GameConfig, device: str | torch.device | None = None) -> None:
         validate(cfg)
+        if cfg.env.tune_allocator:
+            tune_allocator()  # a process setting: every process that steps an env builds one here
         device = torch.device(device if device is not None else cfg.device)
         super().__init__(device=device, batch_size=torch.Size([cfg.num_envs]))
         self.cfg = cfg

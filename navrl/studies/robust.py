@@ -26,7 +26,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from navrl.config.schema import LIDAR_RESULT_NEUTRAL_KEYS, ConfigError
+from navrl.config.schema import ENV_RESULT_NEUTRAL_KEYS, LIDAR_RESULT_NEUTRAL_KEYS, ConfigError
 from navrl.config.study_schema import AdversarySet, StudyConfig
 from navrl.evaluation.metrics import wilson_interval
 from navrl.evaluation.report import evaluated_record, json_safe, label
@@ -73,14 +73,19 @@ def _fingerprint(name: str) -> str:
 
 # Env keys that choose between implementations with bit-identical results: left out of the cell
 # key, so that switching them keeps every cached cell.
-RESULT_NEUTRAL_ENV_KEYS = tuple(("lidar", key) for key in LIDAR_RESULT_NEUTRAL_KEYS)
+RESULT_NEUTRAL_ENV_KEYS = tuple(("lidar", key) for key in LIDAR_RESULT_NEUTRAL_KEYS) + tuple(
+    (key,) for key in ENV_RESULT_NEUTRAL_KEYS
+)
 
 
 def result_relevant_env(cfg: StudyConfig) -> dict[str, Any]:
     """``cfg.env`` as a dict without the RESULT_NEUTRAL_ENV_KEYS."""
     env = dataclasses.asdict(cfg.env)
-    for group, key in RESULT_NEUTRAL_ENV_KEYS:
-        env.get(group, {}).pop(key, None)
+    for *groups, key in RESULT_NEUTRAL_ENV_KEYS:
+        where = env
+        for group in groups:
+            where = where.get(group, {})
+        where.pop(key, None)
     return env
 
 

@@ -1,0 +1,74 @@
+"""The allocator setting (navrl/runtime.py): what it changes in glibc, and who applies it."""
+
+from __future__ import annotations
+
+import platform
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+import navrl
+from navrl.config.schema import ConfigError, EnvConfig, validate_env
+from navrl.runtime import tune_allocator
+
+GLIBC = sys.platform.startswith("linux") and platform.libc_ver()[0] == "glibc"
+
+# The collector's loop on a 1024-env game (eager): the most minor page faults of 30 steps (after 10
+# of warm-up) over three seeds, in a fresh process, since the setting is process-wide. Whether
+# glibc's defaults fault depends on how the heap happens to lie (measured: seeds 0 and 2 ~1000 a
+# step, seed 1 none), hence several seeds.
+_STEPS = textwrap.dedent(
+    """
+    import resource, sys, torch, navrl
+    worst = 0
+    for seed in range(3):
+        env = navrl.make_env(
+            "mixed", num_envs=1024, seed=seed, tau=1.0, compile=False,
+            **{"env.tune_allocator": sys.argv[1] == "tuned"},
+        )
+        specs = {g: env.full_action_spec[g, "action"] for g in env.group_map}
+        torch.manual_seed(seed)
+        td = env.reset()
+        for step in range(40):
+            if step == 10:
+                before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+            for group, spec in specs.items():
+                td[group, "action"] = spec.rand()
+            td = env.step_and_maybe_reset(td)[1]
+        worst = max(worst, resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+    print(worst)
+    """
+)
+
+
+def _faults(mode: str) -> int:
+    done = subprocess.run([sys.executable, "-c", _STEPS, mode], capture_output=True, text=True, check=True)
+    return int(done.stdout.strip())
+
+
+@pytest.mark.skipif(not GLIBC, reason="mallopt is glibc's")
+def test_tuned_malloc_reuses_freed_step_buffers_instead_of_faulting_them_in_again():
+    default, tuned = _faults("default"), _faults("tuned")
+    # Measured: ~30k faults with glibc's defaults, under 10 with the settings.
+    assert default >= 2000, default
+    assert tuned * 20 <= default, (tuned, default)
+
+
+def test_tune_allocator_reports_where_it_applies_and_is_idempotent():
+    assert tune_allocator() is GLIBC
+    assert tune_allocator() is GLIBC
+
+
+@pytest.mark.parametrize("flag", [True, False])
+def test_an_env_applies_the_setting_only_when_its_config_asks(monkeypatch, flag):
+    calls = []
+    monkeypatch.setattr("navrl.game.env.tune_allocator", lambda: calls.append(1) or True)
+    navrl.make_env("chasing", num_envs=2, compile=False, **{"env.tune_allocator": flag})
+    assert calls == ([1] if flag else [])
+
+
+def test_a_non_boolean_setting_fails_naming_the_key():
+    with pytest.raises(ConfigError, match=r"env.tune_allocator='yes': allowed true or false"):
+        validate_env(EnvConfig(tune_allocator="yes"))
