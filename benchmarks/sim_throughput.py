@@ -17,7 +17,7 @@ it), so neighbours start S m apart at every N and a culled scan should cost the 
     python benchmarks/sim_throughput.py --batches 64 1024 --modes eager
     python benchmarks/sim_throughput.py --crowd-only --crowd 6 12 24 --modes eager
     python benchmarks/sim_throughput.py --crowd-only --crowd-spacing 1.5 --modes eager
-    python benchmarks/sim_throughput.py --vmas --batches 1024 --scenarios swap6 --crowd
+    python benchmarks/sim_throughput.py --vmas --batches 64 1024 --scenarios swap6 --crowd
 
 ``--vmas`` (needs ``pip install -e '.[bench]'``; never a runtime dependency) times VMAS's navigation
 scenario in the same run, with the swap's robots and beams (6 agents, 360 LIDAR rays), through
@@ -257,7 +257,15 @@ def main() -> None:
         "--rollout-steps", type=int, default=50, help="steps of the timed env.rollout a cell (0: skip it)"
     )
     parser.add_argument(
-        "--vmas", action="store_true", help="also time VMAS navigation (6 agents, 360 rays) at --batches"
+        "--vmas", action="store_true", help="also time VMAS navigation (6 agents, 360 rays) at --vmas-batches"
+    )
+    parser.add_argument(
+        "--vmas-batches",
+        type=int,
+        nargs="+",
+        default=None,
+        help="batch sizes of the VMAS cells (default: those of --batches up to 1024; VMAS takes ~0.6 s"
+        " a step at 1024 envs)",
     )
     args = parser.parse_args()
     if args.vmas:
@@ -289,7 +297,8 @@ def main() -> None:
                 show(name, r)
     vmas_rows, ratios = [], []
     if args.vmas:
-        for b in args.batches:
+        vmas_batches = args.vmas_batches or [b for b in args.batches if b <= 1024]
+        for b in vmas_batches:
             vmas_rows.append(time_vmas(b, args.seconds, args.rollout_steps))
             show("vmas_nav6", vmas_rows[-1])
         ratios = vmas_ratios(rows, vmas_rows)
