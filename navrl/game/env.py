@@ -388,16 +388,15 @@ class NavigationGame(EnvBase):
         if rows.numel():
             self._reset_rows(rows, None)
             zeros = torch.zeros_like(done)
-            fresh = self._output(zeros, zeros, None, None)
             # Infos and actions carried over keep their values in the rows that go on and are zeroed
             # in the reset rows, exactly as torchrl's generic merge (pad=0) leaves them.
+            infos, reset = {}, done[:, None, None]
             for group in self.group_map:
-                info = root.get((group, "info"))
-                fresh.set((group, "info"), info.apply(lambda x: x.masked_fill(done[:, None, None], 0)))
+                infos[group] = root.get((group, "info")).apply(lambda x: x.masked_fill(reset, 0))
                 action = root.get((group, "action"), None)
                 if action is not None:
-                    fresh.set((group, "action"), action.masked_fill(done[:, None, None], 0))
-            root.update(fresh)
+                    root.set((group, "action"), action.masked_fill(reset, 0))
+            root.update(self._output(zeros, zeros, None, None, infos))
         return tensordict, root
 
     def _noise(self, rows: int) -> Tensor:
@@ -422,30 +421,36 @@ class NavigationGame(EnvBase):
         truncated: Tensor,
         nav_info: dict[str, Tensor] | None,
         adv_info: dict[str, Tensor] | None,
+        info_tds: dict[str, TensorDictBase] | None = None,
     ) -> TensorDictBase:
+        """The step's (or, with no infos, a reset's) output tensordict ``[B]``; ``info_tds`` gives
+        each group's info tensordict ready-made (the reset rows' root after a step)."""
         is_reset = nav_info is None
         b, k, m = self.batch_size[0], self.n_navigators, self.n_adversaries
         dev = self.device
+        # Every entry is built here with its batch shape: the unchecked constructor skips
+        # tensordict's per-entry validation (a fifth of this function's time at 1024 envs).
+        new = TensorDict._new_unsafe
         done = terminated | truncated
         flags = {"done": done, "terminated": terminated, "truncated": truncated}
-        out = TensorDict({name: f[:, None] for name, f in flags.items()}, batch_size=[b], device=dev)
+        out = new({name: f[:, None] for name, f in flags.items()}, batch_size=torch.Size([b]), device=dev)
         groups = [(NAV, k, nav_info, self._nav_info_zeros)]
         if m:
             groups.append((ADV, m, adv_info, self._adv_info_zeros))
         for group, count, info, zeros in groups:
-            if info is None:
-                info = zeros(count)
-            info = {name: t.unsqueeze(-1) for name, t in info.items()}
+            shape = torch.Size([b, count])
             # Real copies, not expanded views: collectors write into buffers shaped like these.
             entries = {name: f[:, None, None].expand(b, count, 1).clone() for name, f in flags.items()}
-            if not is_reset:
-                entries["reward"] = sum(v for v in info.values() if v.dtype != torch.bool)
-            entries["info"] = TensorDict(info, batch_size=[b, count], device=dev)
-            entries["observation"] = TensorDict(
-                self._group_observation(group), batch_size=[b, count], device=dev
-            )
-            out.set(group, TensorDict(entries, batch_size=[b, count], device=dev))
-        out.set("state", TensorDict(self._state(), batch_size=[b], device=dev))
+            if info_tds is not None:
+                entries["info"] = info_tds[group]
+            else:
+                info = {name: t.unsqueeze(-1) for name, t in (zeros(count) if info is None else info).items()}
+                if not is_reset:
+                    entries["reward"] = sum(v for v in info.values() if v.dtype != torch.bool)
+                entries["info"] = new(info, batch_size=shape, device=dev)
+            entries["observation"] = new(self._group_observation(group), batch_size=shape, device=dev)
+            out.set(group, new(entries, batch_size=shape, device=dev))
+        out.set("state", new(self._state(), batch_size=torch.Size([b]), device=dev))
         return out
 
     def _nav_info_zeros(self, count: int) -> dict[str, Tensor]:
