@@ -155,3 +155,6 @@ def test_cell_keys_ignore_result_neutral_switches_and_see_the_rest():
     key = cell_key(with_lidar(cull=False), "chasing", "straight")
     assert cell_key(with_lidar(cull=True), "chasing", "straight") == key  # exact alternatives
     assert cell_key(with_lidar(n_beams=180), "chasing", "straight") != key
+    # A process setting (navrl/runtime.py) changes speed, not readings: cached cells stay valid.
+    untuned = dataclasses.replace(study, env=dataclasses.replace(study.env, tune_allocator=False))
+    assert cell_key(untuned, "chasing", "straight") == cell_key(study, "chasing", "straight")
