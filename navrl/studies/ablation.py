@@ -30,8 +30,18 @@ from navrl.evaluation.suite import preflight
 from navrl.game.outcomes import SUCCESS
 
 ALL = "all"  # the pooled column: every scenario of the study
-# Config keys that differ between runs of one row or say nothing about the training choice.
-_IGNORED_KEYS = ("seed", "resume", "threads", "name", "logger.", "checkpoint_every", "eval_episodes")
+# Config keys that differ between runs of one row or say nothing about the training choice (a
+# process setting such as env.tune_allocator changes speed, not what is learned).
+_IGNORED_KEYS = (
+    "seed",
+    "resume",
+    "threads",
+    "name",
+    "logger.",
+    "checkpoint_every",
+    "eval_episodes",
+    "env.tune_allocator",
+)
 
 
 @dataclass

@@ -58,6 +58,8 @@ def test_config_difference_leaves_out_seeds_and_bookkeeping():
     ref = {"seed": 0, "name": "a", "algo": {"lr": 1e-4, "epochs": 3}, "logger": {"name": "csv"}}
     other = {"seed": 2, "name": "b", "algo": {"lr": 5e-5, "epochs": 3}, "logger": {"name": "none"}}
     assert config_difference(other, ref) == "algo.lr=5e-05"
+    # Runs from before env.tune_allocator existed compare equal to runs with it.
+    assert config_difference({**ref, "env": {"tune_allocator": True}}, ref) == "-"
     assert config_difference(ref, ref) == "-"
 
 
