@@ -50,6 +50,10 @@ scene_rows:
   horizon: 64         # steps per scene env per iteration (episodes run on across iterations)
   loss_weight: 1.0
 
+# Past snapshots of the learned adversaries (env.opponents.pool_fraction of the rows play one).
+pool:
+  every: 50           # iterations between snapshots (the oldest of env.opponents.pool_slots goes)
+
 hydra:
   run:
     dir: outputs/${name}/${now:%Y-%m-%d_%H-%M-%S}

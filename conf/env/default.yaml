@@ -52,6 +52,8 @@ opponents:
   scripted_fraction: 0.0   # rows whose adversaries play a scripted strategy (drawn per row at reset)
   strategies: [pursuit, lead, blocker]
   tau_rehearsal: 0.0       # rows whose tau is drawn from U[0, tau] at reset
+  pool_fraction: 0.0       # rows whose adversaries are a past snapshot of the learned ones (pool.every)
+  pool_slots: 4            # snapshots kept (oldest replaced first)
   speed_scale: [0.6, 1.0]  # scripted speed in training rows: v_max(tau) x U[speed_scale]
   lead_horizon: 3.0        # s, interception look-ahead
   guard_distance: [0.8, 2.0]  # m, blocker posts from the goal on the robot-goal line

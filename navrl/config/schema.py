@@ -155,6 +155,16 @@ SCRIPTED_STRATEGIES = ("pursuit", "lead", "blocker", "still", "walker")
 # What training rows draw from by default (``still``, people standing in the way, and ``walker``,
 # traffic that ignores the robot, are opt-in so that experiment=robust reproduces navrl_robust).
 DEFAULT_TRAINING_STRATEGIES = ("pursuit", "lead", "blocker")
+# Rows driven by a pooled past snapshot of the learned adversaries (env.opponents.pool_fraction)
+# carry the code POOL_CODE_BASE + slot, after the scripted ones.
+POOL_CODE_BASE = 1 + len(SCRIPTED_STRATEGIES)
+MAX_POOL_SLOTS = 64
+
+
+def opponent_codes(cfg: OpponentConfig) -> int:
+    """How many ``("state", "opponent")`` codes rows under ``cfg`` can carry (learned, scripted, and
+    the pool's slots when ``pool_fraction`` > 0)."""
+    return POOL_CODE_BASE + (cfg.pool_slots if cfg.pool_fraction > 0 else 0)
 
 
 @dataclass
@@ -170,6 +180,10 @@ class OpponentConfig:
     scripted_fraction: float = 0.0
     strategies: list[str] = field(default_factory=lambda: list(DEFAULT_TRAINING_STRATEGIES))
     tau_rehearsal: float = 0.0
+    # Rows driven by one of ``pool_slots`` past snapshots of the learned adversaries (the trainer
+    # refreshes a slot every ``pool.every`` iterations); drawn after the scripted rows.
+    pool_fraction: float = 0.0
+    pool_slots: int = 4
     # Training rows: scripted speed = v_max(tau) * speed_scale, drawn per row (evaluation: 1).
     speed_scale: list[float] = field(default_factory=lambda: [0.6, 1.0])
     lead_horizon: float = 3.0  # s, how far ahead interception looks
@@ -338,6 +352,10 @@ def validate_opponents(cfg: OpponentConfig, prefix: str = "env.opponents") -> No
     """Checks an OpponentConfig; raises ConfigError naming the key and allowed range."""
     _check_range(f"{prefix}.scripted_fraction", cfg.scripted_fraction, 0.0, 1.0)
     _check_range(f"{prefix}.tau_rehearsal", cfg.tau_rehearsal, 0.0, 1.0)
+    _check_range(f"{prefix}.pool_fraction", cfg.pool_fraction, 0.0, 1.0 - cfg.scripted_fraction)
+    slots = cfg.pool_slots
+    if isinstance(slots, bool) or not isinstance(slots, int) or not 1 <= slots <= MAX_POOL_SLOTS:
+        fail(f"{prefix}.pool_slots", cfg.pool_slots, f"an integer in [1, {MAX_POOL_SLOTS}]")
     if not cfg.strategies:
         fail(f"{prefix}.strategies", cfg.strategies, f"a non-empty subset of {list(SCRIPTED_STRATEGIES)}")
     for i, name in enumerate(cfg.strategies):

@@ -156,6 +156,16 @@ class SceneRowsConfig:
 
 
 @dataclass
+class PoolConfig:
+    """The past snapshots of the learned adversaries that drive ``env.opponents.pool_fraction`` of
+    the game's rows (opponent diversity from the learners' own history). Every slot starts as the
+    initial adversary; every ``every`` iterations the current adversary replaces the oldest slot.
+    Pooled rows teach the learned adversaries nothing (their actions are not the learner's)."""
+
+    every: int = 50  # iterations between snapshots
+
+
+@dataclass
 class TrainConfig:
     """A whole training run: game, model, algorithm, curriculum, collection, logging."""
 
@@ -168,6 +178,7 @@ class TrainConfig:
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     validation: ValidationConfig = field(default_factory=ValidationConfig)
     scene_rows: SceneRowsConfig = field(default_factory=SceneRowsConfig)
+    pool: PoolConfig = field(default_factory=PoolConfig)
     name: str = "default"
     seed: int = 0
     iterations: int = 100
@@ -342,7 +353,22 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
         fail("threads", cfg.threads, "an integer >= 0")
     validate_validation(cfg.validation)
     validate_scene_rows(cfg)
+    validate_pool(cfg)
     return cfg
+
+
+def validate_pool(cfg: TrainConfig) -> None:
+    """Checks ``pool.every`` and that pooled rows have learned adversaries to snapshot."""
+    if isinstance(cfg.pool.every, bool) or not isinstance(cfg.pool.every, int) or cfg.pool.every < 1:
+        fail("pool.every", cfg.pool.every, "an integer >= 1 (iterations between snapshots)")
+    fraction = cfg.env.opponents.pool_fraction
+    adversarial = cfg.scenario.layout == "adversarial" and cfg.scenario.n_adversaries > 0
+    if fraction > 0 and not (adversarial and cfg.algo.train_adversaries):
+        fail(
+            "env.opponents.pool_fraction",
+            fraction,
+            "0 unless the scenario has adversaries and algo.train_adversaries=true (nothing to snapshot)",
+        )
 
 
 def validate_scene_rows(cfg: TrainConfig) -> None:

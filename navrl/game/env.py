@@ -7,7 +7,7 @@ from tensordict import TensorDict, TensorDictBase
 from torch import Tensor
 from torchrl.envs import EnvBase
 
-from navrl.config.schema import PARADIGMS, SCRIPTED_STRATEGIES, GameConfig, validate
+from navrl.config.schema import PARADIGMS, POOL_CODE_BASE, SCRIPTED_STRATEGIES, GameConfig, validate
 from navrl.game.aggressiveness import aggressiveness
 from navrl.game.dynamics import GameDynamics
 from navrl.game.observations import adversary_view_size, goal_polar
@@ -56,7 +56,8 @@ class NavigationGame(EnvBase):
         ("state", "pose" | "velocity" | "half_size" | "goal" | "tau" | "paradigm" | "active" |
          "step_count" | "opponent" | "opponent_draw")  privileged: centralised baselines only;
                                                     opponent: 0 learned adversaries, 1 + index in
-                                                    SCRIPTED_STRATEGIES (env.opponents)
+                                                    SCRIPTED_STRATEGIES, POOL_CODE_BASE + slot of
+                                                    a pooled past snapshot (env.opponents)
         "done" | "terminated" | "truncated"         [B, 1]
 
     With ``env.lidar.noise_std`` / ``env.lidar.dropout`` > 0 every fresh navigator scan gets range
@@ -312,8 +313,8 @@ class NavigationGame(EnvBase):
 
     def _draw_opponents(self, rows: Tensor) -> Tensor:
         """Each reset row's tau ``[R]`` (rehearsal: U[0, tau] with probability tau_rehearsal) and its
-        opponent code (0 learned, 1 + index in SCRIPTED_STRATEGIES) and per-row draw U[0, 1]; draws
-        nothing when both fractions are 0 (rollouts as before)."""
+        opponent code (0 learned, 1 + index in SCRIPTED_STRATEGIES, POOL_CODE_BASE + pool slot) and
+        per-row draw U[0, 1]; draws nothing when every fraction is 0 (rollouts as before)."""
         oc = self.cfg.env.opponents
         tau = self.tau[rows]
         if not self.adversarial:
@@ -322,13 +323,17 @@ class NavigationGame(EnvBase):
         if oc.tau_rehearsal > 0:
             u = torch.rand((2, rows.numel()), **kw)
             tau = torch.where(u[0] < oc.tau_rehearsal, tau * u[1], tau)
-        if oc.scripted_fraction > 0:
+        if oc.scripted_fraction > 0 or oc.pool_fraction > 0:
             u = torch.rand((3, rows.numel()), **kw)
             codes = torch.tensor(
                 [1 + SCRIPTED_STRATEGIES.index(s) for s in oc.strategies], device=self.device
             )
             pick = (u[1] * len(codes)).long().clamp_max(len(codes) - 1)
             code = torch.where(u[0] < oc.scripted_fraction, codes[pick], torch.zeros_like(pick))
+            if oc.pool_fraction > 0:  # u[0] in [scripted, scripted + pool): a pooled snapshot's row
+                slot = (u[1] * oc.pool_slots).long().clamp_max(oc.pool_slots - 1)
+                pooled = (u[0] >= oc.scripted_fraction) & (u[0] < oc.scripted_fraction + oc.pool_fraction)
+                code = torch.where(pooled, POOL_CODE_BASE + slot, code)
             self._put_rows("_opponent", rows, code)
             self._put_rows("_opponent_draw", rows, u[2])
         return tau

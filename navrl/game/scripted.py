@@ -27,7 +27,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torch import Tensor
 
-from navrl.config.schema import SCRIPTED_STRATEGIES, EnvConfig, OpponentConfig
+from navrl.config.schema import POOL_CODE_BASE, SCRIPTED_STRATEGIES, EnvConfig, OpponentConfig
 from navrl.game.aggressiveness import aggressiveness
 from navrl.sim import heading_command
 from navrl.sim.geometry import wrap_angle
@@ -164,16 +164,17 @@ class ScriptedAdversary(TensorDictModuleBase):
         if self.strategy is not None:
             action = self.commands(td["state"], (self.strategy,))[..., 0, :]
         else:
-            code = (td["state", "opponent"].squeeze(-1) - 1).clamp_min(0)  # [B]
+            # Rows that are not scripted (learned, pooled) take the first column; callers ignore them.
+            code = (td["state", "opponent"].squeeze(-1) - 1).clamp(0, len(SCRIPTED_STRATEGIES) - 1)  # [B]
             action = pick_per_row(self.commands(td["state"]), code)
         td.set((ADV, "action"), action)
         return td
 
 
 class OpponentMix(TensorDictModuleBase):
-    """Runs after the learned adversary actor: rows whose ``("state", "opponent")`` is > 0 get the
-    scripted strategy's actions instead (the learned actor's log-probs stay, but those rows are
-    left out of the adversary loss: see PPOLearner.mark_valid)."""
+    """Runs after the learned adversary actor: rows whose ``("state", "opponent")`` codes a scripted
+    strategy (1 .. POOL_CODE_BASE - 1) get the strategy's actions instead (the learned actor's
+    log-probs stay, but those rows are left out of the adversary loss: see PPOLearner.mark_valid)."""
 
     def __init__(self, env: EnvConfig, n_navigators: int = 1) -> None:
         super().__init__()
@@ -185,6 +186,7 @@ class OpponentMix(TensorDictModuleBase):
         """td with learned ``("adversary", "action")`` -> td with scripted rows replaced."""
         learned = td.get((ADV, "action"))
         scripted = self.scripted(td.select(*STATE_KEYS).clone(False)).get((ADV, "action"))
-        use = (td["state", "opponent"] > 0)[..., None]  # [B, 1, 1]
+        code = td["state", "opponent"]
+        use = ((code > 0) & (code < POOL_CODE_BASE))[..., None]  # [B, 1, 1]: the scripted rows
         td.set((ADV, "action"), torch.where(use, scripted.to(learned.dtype), learned))
         return td

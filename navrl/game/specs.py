@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
 
-from navrl.config.schema import SCRIPTED_STRATEGIES, GameConfig
+from navrl.config.schema import GameConfig, opponent_codes
 from navrl.game.observations import adversary_view_size
 from navrl.game.rewards import ADVERSARY_TERMS, NAVIGATOR_TERMS
 
@@ -52,7 +52,7 @@ def make_specs(cfg: GameConfig, k: int, m: int) -> dict[str, Composite]:
             paradigm=Categorical(n=3, shape=(b, 1), dtype=torch.int64),
             active=_flag(b, n),
             step_count=Unbounded((b, 1), dtype=torch.int64),
-            opponent=Categorical(n=1 + len(SCRIPTED_STRATEGIES), shape=(b, 1), dtype=torch.int64),
+            opponent=Categorical(n=opponent_codes(cfg.env.opponents), shape=(b, 1), dtype=torch.int64),
             opponent_draw=Bounded(0.0, 1.0, shape=(b, 1)),
             shape=(b,),
         ),

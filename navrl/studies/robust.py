@@ -86,6 +86,12 @@ def result_relevant_env(cfg: StudyConfig) -> dict[str, Any]:
         for group in groups:
             where = where.get(group, {})
         where.pop(key, None)
+    opponents = env.get("opponents", {})
+    if opponents.get("pool_fraction", 0.0) == 0.0:
+        # No row draws a pooled opponent: the pool's keys change nothing (and cells cached before
+        # they existed stay valid).
+        for key in ("pool_fraction", "pool_slots"):
+            opponents.pop(key, None)
     return env
 
 

@@ -34,6 +34,7 @@ from navrl.training.frozen import FrozenNavigator
 from navrl.training.loggers import make_logger
 from navrl.training.metrics import batch_metrics
 from navrl.training.plots import plot_training_curves
+from navrl.training.pool import AdversaryPool
 from navrl.training.ppo import PPOLearner, UpdateAbandoned
 from navrl.training.signals import StopRequest
 from navrl.training.validation import Validator, placed_scene
@@ -108,6 +109,11 @@ class Trainer:
         parts = [self.tau, self.navigator]
         if self.adversarial:
             parts.append(self.modules["adversary_actor"])
+            if game.env.opponents.pool_fraction > 0:
+                # Checkpointed with the modules (a resumed run keeps its snapshots), never exported.
+                pool = AdversaryPool(self.modules["adversary_actor"], game.env.opponents.pool_slots)
+                self.modules["adversary_pool"] = pool.to(self.device)
+                parts.append(pool)
             if game.env.opponents.scripted_fraction > 0:
                 parts.append(OpponentMix(game.env, probe.n_navigators))
         self.policy = TensorDictSequential(*parts)
@@ -236,6 +242,9 @@ class Trainer:
         frames = data.numel() + (scene.numel() if scene is not None else 0)
         self.frames += frames
         self.tau.set(self.schedule(self.progress()))
+        pool = self.modules.get("adversary_pool")
+        if pool is not None and self.iteration % cfg.pool.every == 0:
+            pool.snapshot(self.modules["adversary_actor"])
         collector.update_policy_weights_()
         if self._scenes is not None:  # a no-op unless it holds a copy (collector.device != train_device)
             self._scenes.update_policy_weights_()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 from tensordict import TensorDictBase
 
-from navrl.config.schema import PARADIGMS, SCRIPTED_STRATEGIES
+from navrl.config.schema import PARADIGMS, POOL_CODE_BASE, SCRIPTED_STRATEGIES
 
 
 def batch_metrics(data: TensorDictBase) -> dict[str, float]:
@@ -47,8 +47,9 @@ def batch_metrics(data: TensorDictBase) -> dict[str, float]:
                 out[f"{name}/success_rate"] = float((success & sel).sum()) / m
     opponent = nxt.get(("state", "opponent"), None)
     if paradigm is not None and opponent is not None:
-        for code, name in enumerate(("learned", *SCRIPTED_STRATEGIES)):
-            sel = ended & (opponent.squeeze(-1) == code)
+        code_of = opponent.squeeze(-1).clamp_max(POOL_CODE_BASE)  # every pooled slot counts as "pool"
+        for code, name in enumerate(("learned", *SCRIPTED_STRATEGIES, "pool")):
+            sel = ended & (code_of == code)
             m = float(sel.sum())
             if m:
                 out[f"opponent_{name}/success_rate"] = float((success & sel).sum()) / m

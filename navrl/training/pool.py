@@ -1,0 +1,70 @@
+"""Past snapshots of the learned adversaries, driving the game rows coded for them.
+
+Opponent diversity from the learners' own history (fictitious-play style): a protagonist that only
+ever meets the current adversaries can overfit to their latest habits, which the robustness suite's
+cross-play sets (other runs' adversaries) punish. The env draws which rows a pooled snapshot plays
+(``env.opponents.pool_fraction``, codes POOL_CODE_BASE + slot); this module only acts them out.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+
+from navrl.config.schema import POOL_CODE_BASE
+
+ADV = "adversary"
+OPPONENT = ("state", "opponent")
+
+
+class AdversaryPool(TensorDictModuleBase):
+    """``slots`` frozen copies of an adversary actor; runs after the learned actor and replaces
+    the actions of each pooled row (``("state", "opponent")`` = POOL_CODE_BASE + slot) with its
+    slot's.
+
+    Every slot starts as ``actor`` as it is now (at the start of training: the untrained adversary).
+    :meth:`snapshot` overwrites the oldest slot in place, so collectors that share this module's
+    memory (or receive its parameters with the policy's weights) see the new snapshot.
+    """
+
+    def __init__(self, actor: TensorDictModuleBase, slots: int) -> None:
+        super().__init__()
+        if slots < 1:
+            raise ValueError(f"an adversary pool needs >= 1 slot, got {slots}")
+        self.snapshots = torch.nn.ModuleList(copy.deepcopy(actor) for _ in range(slots))
+        for parameter in self.snapshots.parameters():
+            parameter.requires_grad_(False)
+        # Snapshots taken so far: the next one goes to slot taken % slots (the oldest).
+        self.register_buffer("taken", torch.zeros((), dtype=torch.int64))
+        self.in_keys = sorted({*actor.in_keys, OPPONENT, (ADV, "action")}, key=str)
+        self.out_keys = [(ADV, "action")]
+        self._actor_keys = list(actor.in_keys)
+
+    @property
+    def slots(self) -> int:
+        """How many snapshots the pool holds."""
+        return len(self.snapshots)
+
+    @torch.no_grad()
+    def snapshot(self, actor: TensorDictModuleBase) -> int:
+        """Copies ``actor``'s weights into the oldest slot; returns that slot's index."""
+        slot = int(self.taken) % self.slots
+        self.snapshots[slot].load_state_dict(actor.state_dict())
+        self.taken += 1
+        return slot
+
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        """td with ``("adversary", "action")`` ``[*B, M, 2]`` -> the pooled rows' replaced."""
+        code = td.get(OPPONENT).squeeze(-1)  # [*B]
+        action = td.get((ADV, "action"))
+        for slot, snapshot in enumerate(self.snapshots):
+            rows = code == POOL_CODE_BASE + slot
+            if not bool(rows.any()):
+                continue
+            pooled = snapshot(td.select(*self._actor_keys).clone(False)).get((ADV, "action"))
+            action = torch.where(rows[..., None, None], pooled.to(action.dtype), action)
+        td.set((ADV, "action"), action)
+        return td
