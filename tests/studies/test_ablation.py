@@ -160,6 +160,7 @@ def test_every_ablation_row_composes_validates_and_keeps_the_frame_budget(row):
         "privileged_critic": ("model.privileged_critic", True),
         "robust": ("env.opponents.scripted_fraction", 0.4),
         "scene_rows": ("scene_rows.envs", 8),
+        "adversary_pool": ("env.opponents.pool_fraction", 0.2),
     }
     key, value = expected[row]
     node = cfg
