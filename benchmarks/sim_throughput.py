@@ -37,15 +37,17 @@ import time
 from pathlib import Path
 
 import torch
+from tensordict import TensorDictBase
 
 import navrl
 
 SCENARIOS = {"adversarial": "mixed", "swap6": "swap6"}
 
 
-def time_steps(env, num_envs: int, seconds: float, rollout_steps: int) -> dict:
+def time_steps(env, num_envs: int, seconds: float, rollout_steps: int) -> tuple[dict, TensorDictBase]:
     """Times ``env.step_and_maybe_reset`` with fresh random actions, then ``env.rollout``; returns
-    env-steps/s (both), step latency and CPU time a step (ms), warm-up seconds. Any torchrl env."""
+    env-steps/s (both), step latency and CPU time a step (ms), warm-up seconds, and the last root
+    td (for timing the kernel on a live state). Any torchrl env."""
     specs = {key: env.full_action_spec[key] for key in env.full_action_spec.keys(True, True)}
     td = env.reset()
 
@@ -78,8 +80,7 @@ def time_steps(env, num_envs: int, seconds: float, rollout_steps: int) -> dict:
         "cpu_ms": cpu / n * 1e3,
         "warmup_s": warmup,
         "timed_steps": n,
-        "_td": td,
-    }
+    }, td
 
 
 def time_env(
@@ -88,8 +89,7 @@ def time_env(
     """Steps one navrl env with fresh random actions; returns env-steps/s (``step_and_maybe_reset``
     and, when ``rollout_steps``, ``env.rollout``), step latency (ms) and the step kernel's (ms)."""
     env = navrl.make_env(scenario, num_envs=num_envs, seed=0, tau=1.0, compile=compiled, **overrides)
-    timed = time_steps(env, num_envs, seconds, rollout_steps)
-    td = timed.pop("_td")
+    timed, td = time_steps(env, num_envs, seconds, rollout_steps)
     specs = {g: env.full_action_spec[g, "action"] for g in env.group_map}
     # The step kernel alone (physics, collisions, LIDAR, rewards), without torchrl or resets.
     args = (
@@ -134,8 +134,7 @@ def time_vmas(num_envs: int, seconds: float, rollout_steps: int, n_agents: int =
         device="cpu",
         seed=0,
     )
-    timed = time_steps(env, num_envs, seconds, rollout_steps)
-    timed.pop("_td")
+    timed, _ = time_steps(env, num_envs, seconds, rollout_steps)
     return {
         "scenario": f"vmas_navigation_{n_agents}x{rays}",
         "mode": "eager",

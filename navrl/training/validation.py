@@ -64,8 +64,8 @@ class Validator:
             n = SCENE_NAVIGATORS.get(layout, cfg.scene_navigators)
             scenario = ScenarioConfig(name=layout, layout=layout, n_navigators=n, n_adversaries=0)
             scene = dataclasses.replace(self.game, env=scene_env, scenario=scenario)
-            placed_scene(scene, "validation.scene_navigators")
-            self.scenes[layout] = validate(scene)
+            placed_scene(scene, "validation.scene_navigators")  # validates it too
+            self.scenes[layout] = scene
 
     @torch.no_grad()
     def __call__(
