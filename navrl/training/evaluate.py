@@ -28,7 +28,13 @@ def run_episodes(
     (navrl/game/outcomes.py; robots still driving at the time limit count as TIMEOUT) and the env.
     ``start_jitter`` (m): seeded uniform noise on every start (see :func:`jittered_starts`)."""
     scenario = dataclasses.replace(game.scenario, tau=float(tau))
-    cfg = dataclasses.replace(game, scenario=scenario, num_envs=num_envs, seed=seed)
+    # Training's per-row draws (scripted or pooled opponents, tau rehearsal) stay out: every row
+    # plays ``adversary`` at ``tau`` itself.
+    opponents = dataclasses.replace(
+        game.env.opponents, scripted_fraction=0.0, tau_rehearsal=0.0, pool_fraction=0.0
+    )
+    env_cfg = dataclasses.replace(game.env, opponents=opponents)
+    cfg = dataclasses.replace(game, env=env_cfg, scenario=scenario, num_envs=num_envs, seed=seed)
     env = NavigationGame(cfg)
     td = env.reset()
     if start_jitter > 0:

@@ -48,3 +48,15 @@ def test_single_protagonist_outcomes_add_up():
     assert total == pytest.approx(1.0) and "chasing/success_rate" in out
     # Tiny standing adversaries (tau=0): driving straight to the goal mostly gets through.
     assert out["chasing/success_rate"] == out["success_rate"] > 0.5
+
+
+def test_training_draws_stay_out_of_the_evaluation():
+    """Rehearsed taus and scripted or pooled rows are training's: every evaluated row plays the
+    given adversary at the given tau."""
+    from navrl.training.evaluate import run_episodes
+
+    draws = ["env.opponents.tau_rehearsal=1.0", "env.opponents.scripted_fraction=0.5"]
+    game = _game("mixed", "env.max_steps=5", *draws, "env.opponents.pool_fraction=0.5")
+    _, env = run_episodes(game, straight_controller(), _still_adversaries(), 0.9, 32, seed=1)
+    assert torch.all(env._tau_active == 0.9) and torch.all(env._opponent == 0)
+    assert env.cfg.env.opponents.tau_rehearsal == 0.0 and game.env.opponents.tau_rehearsal == 1.0
