@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import torch
@@ -70,6 +71,11 @@ class AlgoConfig:
     max_grad_norm: float = 0.5
     normalize_advantage: bool = True
     train_adversaries: bool = True
+    # Adversaries on a slower timescale: their Adam steps use lr x this (1: the navigator's lr).
+    adversary_lr_scale: float = 1.0
+    # Fraction of the run's iterations after which the adversaries stop learning (they keep
+    # playing, frozen): the protagonist's last phase then meets a fixed opponent. 1: never.
+    adversary_train_until: float = 1.0
     # A minibatch step whose loss or gradient is NaN/inf is skipped (and logged); this many
     # skipped in a row stop the run, the last checkpoint (always finite) left as it was.
     max_nonfinite_updates: int = 10
@@ -337,6 +343,10 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
     ):
         if value < 0:
             fail(f"algo.{key}", value, "[0, inf)")
+    if not (math.isfinite(a.adversary_lr_scale) and a.adversary_lr_scale > 0):
+        fail("algo.adversary_lr_scale", a.adversary_lr_scale, "(0, inf)")
+    if not 0 < a.adversary_train_until <= 1:
+        fail("algo.adversary_train_until", a.adversary_train_until, "(0, 1] (a fraction of the iterations)")
     if a.minibatch_size > cfg.frames_per_iteration:
         fail(
             "algo.minibatch_size",

@@ -227,6 +227,7 @@ class Trainer:
         stats = batch_metrics(data)
         if scene is not None:
             stats |= {f"scene/{k}": v for k, v in batch_metrics(scene).items() if k != "tau"}
+        self.learner.adversaries_frozen = self.iteration >= cfg.algo.adversary_train_until * cfg.iterations
         stats |= self.learner.compute_advantages(data, scene)
         advantaged = time.perf_counter()
         # What to go back to if a stop lands mid-update (a few MB; nothing to keep without a stop).

@@ -70,6 +70,7 @@ def _make_learner(
     paradigms: tuple[int, ...] | None,
     extra_params: list[nn.Parameter] = (),
     optimizer: torch.optim.Optimizer | None = None,
+    lr: float | None = None,
 ) -> GroupLearner:
     keys = group_keys(group)
     loss = ClipPPOLoss(
@@ -91,7 +92,7 @@ def _make_learner(
         **{k: keys[k] for k in ("reward", "value", "done", "terminated", "advantage", "value_target")}
     )
     if optimizer is None:  # a shared one may be given (the scene rows step with the navigator's)
-        optimizer = torch.optim.Adam([*loss.parameters(), *extra_params], lr=cfg.lr)
+        optimizer = torch.optim.Adam([*loss.parameters(), *extra_params], lr=cfg.lr if lr is None else lr)
     return GroupLearner(group, actor, critic, loss, gae, optimizer, clip_sets, paradigms)
 
 
@@ -133,6 +134,8 @@ class PPOLearner:
         self.nonfinite_skipped = 0
         self.scene: GroupLearner | None = None
         self.scene_weight = scene_weight
+        # Set by the trainer once algo.adversary_train_until is reached: adversaries stop learning.
+        self.adversaries_frozen = False
         if navigator_actor is not None and navigator_critic is not None:
             scene_params = list(scene_critic.parameters()) if scene_critic is not None else []
             nav_params = [*navigator_actor.parameters(), *navigator_critic.parameters(), *scene_params]
@@ -151,14 +154,20 @@ class PPOLearner:
                 for p in paradigms
             }
             self.learners["adversary"] = _make_learner(
-                "adversary", adversary_actor, adversary_critic, cfg, sets, tuple(paradigms)
+                "adversary",
+                adversary_actor,
+                adversary_critic,
+                cfg,
+                sets,
+                tuple(paradigms),
+                lr=cfg.lr * cfg.adversary_lr_scale,
             )
 
     @property
     def trained_groups(self) -> list[str]:
         """Groups whose parameters this learner updates."""
         groups = [g for g in ("navigator",) if g in self.learners]
-        if "adversary" in self.learners and self.cfg.train_adversaries:
+        if "adversary" in self.learners and self.cfg.train_adversaries and not self.adversaries_frozen:
             groups.append("adversary")
         return groups
 

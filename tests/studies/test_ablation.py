@@ -161,6 +161,8 @@ def test_every_ablation_row_composes_validates_and_keeps_the_frame_budget(row):
         "robust": ("env.opponents.scripted_fraction", 0.4),
         "scene_rows": ("scene_rows.envs", 8),
         "adversary_pool": ("env.opponents.pool_fraction", 0.2),
+        "adversary_slow": ("algo.adversary_lr_scale", 0.25),
+        "adversary_freeze": ("algo.adversary_train_until", 0.75),
     }
     key, value = expected[row]
     node = cfg

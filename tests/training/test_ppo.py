@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 from navrl.training import Trainer
@@ -152,3 +153,56 @@ def test_one_pass_values_equal_the_critic_on_every_next_observation(tmp_path):
             root = critic(data.select(*critic.in_keys).clone())[key]
         assert torch.allclose(data["next", *key], direct, atol=1e-5), group
         assert torch.allclose(data[key], root, atol=1e-5), group
+
+
+def _flat(module):
+    return torch.cat([p.detach().flatten() for p in module.parameters()])
+
+
+def test_adversaries_can_learn_on_a_slower_timescale(tmp_path):
+    trainer = Trainer(tiny_config("algo.adversary_lr_scale=0.25", "algo.lr=4e-4"), tmp_path)
+    lrs = {
+        name: [g["lr"] for g in g_.optimizer.param_groups] for name, g_ in trainer.learner.learners.items()
+    }
+    assert lrs["navigator"] == [4e-4] and lrs["adversary"] == [1e-4]
+
+
+def test_adversaries_stop_learning_after_their_share_of_the_run(tmp_path):
+    trainer = Trainer(
+        tiny_config("iterations=3", "algo.adversary_train_until=0.3", "eval_episodes=0"), tmp_path
+    )
+    adversary, navigator = trainer.modules["adversary_actor"], trainer.modules["navigator_actor"]
+    seen = [(_flat(adversary), _flat(navigator))]
+    update = trainer.learner.update
+
+    def recording(*args, **kwargs):
+        out = update(*args, **kwargs)
+        seen.append((_flat(adversary), _flat(navigator)))
+        return out
+
+    trainer.learner.update = recording
+    trainer.run()
+    assert len(seen) == 4
+    assert not torch.equal(seen[0][0], seen[1][0])  # the first iteration (0 < 0.3 x 3) learns
+    assert torch.equal(seen[1][0], seen[2][0]) and torch.equal(seen[2][0], seen[3][0])  # then frozen
+    assert not torch.equal(seen[1][1], seen[3][1])  # the navigator learns on
+
+    def adversary_losses(row):
+        return [k for k in row if k.startswith("adversary/") and k.endswith("loss_objective")]
+
+    assert adversary_losses(trainer.history[0]) and not adversary_losses(trainer.history[-1])
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("algo.adversary_lr_scale=0", "algo.adversary_lr_scale"),
+        ("algo.adversary_train_until=0", "algo.adversary_train_until"),
+        ("algo.adversary_train_until=1.5", "algo.adversary_train_until"),
+    ],
+)
+def test_bad_adversary_timescales_name_the_key(override, key):
+    from navrl.config import ConfigError
+
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        tiny_config(override)
