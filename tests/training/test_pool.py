@@ -190,3 +190,37 @@ def test_cached_robust_cells_keep_their_keys_while_no_row_is_pooled():
 def test_bad_pool_settings_fail_at_start_up_naming_the_key(overrides, key):
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         tiny_config(*overrides)
+
+
+@pytest.mark.timeout(300)
+def test_a_snapshot_reaches_every_collector_worker(tmp_path):
+    from navrl.models.heads import GaussianHead
+
+    overrides = (
+        *POOLED,
+        "env.opponents.pool_fraction=1.0",
+        "collector.workers=2",
+        "collector.envs_per_worker=3",
+    )
+    trainer = Trainer(tiny_config(*overrides), tmp_path)
+    actor, pool = trainer.modules["adversary_actor"], trainer.modules["adversary_pool"]
+    collector = trainer._collector(2)
+    try:
+        batches = iter(collector)
+        before = next(batches)
+        with torch.no_grad():  # an actor that always drives at the top of its action box
+            for head in (m for m in actor.modules() if isinstance(m, GaussianHead)):
+                head.loc.weight.zero_()
+                head.loc.bias.fill_(8.0)
+                head.log_std.fill_(-12.0)
+        for _ in range(pool.slots):
+            pool.snapshot(actor)
+        collector.update_policy_weights_()
+        after = next(batches)
+    finally:
+        collector.shutdown()
+    high = NavigationGame(trainer.cfg.game()).full_action_spec[ADV, "action"].space.high[0]  # [M, 2]
+    gap = lambda data: (data[ADV, "action"] - high).abs().amax(dim=(-1, -2))  # noqa: E731
+    assert before.batch_size[0] == 2 and float(gap(before).max()) > 0.1  # [workers, envs, time]
+    for worker in range(2):
+        assert float(gap(after)[worker].max()) < 1e-3, f"worker {worker} still plays the old pool"
