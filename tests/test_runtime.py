@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import platform
 import subprocess
 import sys
@@ -17,8 +18,10 @@ GLIBC = sys.platform.startswith("linux") and platform.libc_ver()[0] == "glibc"
 
 # The collector's loop on a 1024-env game (eager): the most minor page faults of 30 steps (after 10
 # of warm-up) over three seeds, in a fresh process, since the setting is process-wide. Whether
-# glibc's defaults fault depends on how the heap happens to lie (measured: seeds 0 and 2 ~1000 a
-# step, seed 1 none), hence several seeds.
+# glibc's *dynamic* defaults fault depends on how the heap happens to lie (measured: seeds 0 and 2
+# ~1000 a step, seed 1 none; one CI run saw 5 faults in all), so both processes pin glibc's start-up
+# threshold (MALLOC_MMAP_THRESHOLD_ = 128 KiB: every large buffer mapped afresh, no adjustment),
+# the worst case of the defaults, made certain; the tuned process's mallopt overrides it.
 _STEPS = textwrap.dedent(
     """
     import resource, sys, torch, navrl
@@ -44,14 +47,17 @@ _STEPS = textwrap.dedent(
 
 
 def _faults(mode: str) -> int:
-    done = subprocess.run([sys.executable, "-c", _STEPS, mode], capture_output=True, text=True, check=True)
+    env = dict(os.environ, MALLOC_MMAP_THRESHOLD_=str(128 * 1024))
+    done = subprocess.run(
+        [sys.executable, "-c", _STEPS, mode], capture_output=True, text=True, check=True, env=env
+    )
     return int(done.stdout.strip())
 
 
 @pytest.mark.skipif(not GLIBC, reason="mallopt is glibc's")
 def test_tuned_malloc_reuses_freed_step_buffers_instead_of_faulting_them_in_again():
     default, tuned = _faults("default"), _faults("tuned")
-    # Measured: ~30k faults with glibc's defaults, under 10 with the settings.
+    # Measured: ~230k faults with the pinned start-up threshold, under 10 with the settings.
     assert default >= 2000, default
     assert tuned * 20 <= default, (tuned, default)
 
