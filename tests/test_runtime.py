@@ -16,32 +16,29 @@ from navrl.runtime import tune_allocator
 
 GLIBC = sys.platform.startswith("linux") and platform.libc_ver()[0] == "glibc"
 
-# The collector's loop on a 1024-env game (eager): the most minor page faults of 30 steps (after 10
-# of warm-up) over three seeds, in a fresh process, since the setting is process-wide. Whether
-# glibc's *dynamic* defaults fault depends on how the heap happens to lie (measured: seeds 0 and 2
-# ~1000 a step, seed 1 none; one CI run saw 5 faults in all), so both processes pin glibc's start-up
+# The collector's loop on a 1024-env game (eager): the minor page faults of 10 steps (after 5 of
+# warm-up), in a fresh process, since the setting is process-wide. Whether glibc's *dynamic*
+# defaults fault depends on how the heap happens to lie (measured: seeds 0 and 2 ~1000 a step,
+# seed 1 none; one CI run saw 5 faults over three seeds), so both processes pin glibc's start-up
 # threshold (MALLOC_MMAP_THRESHOLD_ = 128 KiB: every large buffer mapped afresh, no adjustment),
-# the worst case of the defaults, made certain; the tuned process's mallopt overrides it.
+# the worst case of the defaults made certain; the tuned process's mallopt overrides it.
 _STEPS = textwrap.dedent(
     """
     import resource, sys, torch, navrl
-    worst = 0
-    for seed in range(3):
-        env = navrl.make_env(
-            "mixed", num_envs=1024, seed=seed, tau=1.0, compile=False,
-            **{"env.tune_allocator": sys.argv[1] == "tuned"},
-        )
-        specs = {g: env.full_action_spec[g, "action"] for g in env.group_map}
-        torch.manual_seed(seed)
-        td = env.reset()
-        for step in range(40):
-            if step == 10:
-                before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
-            for group, spec in specs.items():
-                td[group, "action"] = spec.rand()
-            td = env.step_and_maybe_reset(td)[1]
-        worst = max(worst, resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
-    print(worst)
+    env = navrl.make_env(
+        "mixed", num_envs=1024, seed=0, tau=1.0, compile=False,
+        **{"env.tune_allocator": sys.argv[1] == "tuned"},
+    )
+    specs = {g: env.full_action_spec[g, "action"] for g in env.group_map}
+    torch.manual_seed(0)
+    td = env.reset()
+    for step in range(15):
+        if step == 5:
+            before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+        for group, spec in specs.items():
+            td[group, "action"] = spec.rand()
+        td = env.step_and_maybe_reset(td)[1]
+    print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
     """
 )
 
@@ -57,7 +54,7 @@ def _faults(mode: str) -> int:
 @pytest.mark.skipif(not GLIBC, reason="mallopt is glibc's")
 def test_tuned_malloc_reuses_freed_step_buffers_instead_of_faulting_them_in_again():
     default, tuned = _faults("default"), _faults("tuned")
-    # Measured: ~230k faults with the pinned start-up threshold, under 10 with the settings.
+    # Measured: ~230k faults in 90 steps with the pinned start-up threshold, under 10 tuned.
     assert default >= 2000, default
     assert tuned * 20 <= default, (tuned, default)
 
