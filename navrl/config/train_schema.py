@@ -383,8 +383,6 @@ def validate_pool(cfg: TrainConfig) -> None:
 
 def validate_scene_rows(cfg: TrainConfig) -> None:
     """Checks ``scene_rows.*`` and that the scene fits the arena (raises ConfigError naming the key)."""
-    import math
-
     from navrl.config.schema import ConfigError
 
     r = cfg.scene_rows
@@ -411,7 +409,6 @@ def validate_scene_rows(cfg: TrainConfig) -> None:
 
 def validate_validation(v: ValidationConfig, prefix: str = "validation") -> None:
     """Checks ``validation.*``: counts, tau, opponents and scenes (raises ConfigError naming the key)."""
-    import math
 
     from navrl.config.schema import SCRIPTED_STRATEGIES
 
