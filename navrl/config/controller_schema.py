@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from navrl.config.schema import fail
+from navrl.config.schema import fail, is_int
 
 ORCA_HEADING_MODES = ("controller", "direct")
 CADRL_SORTING = ("closest_first", "closest_last")
@@ -136,9 +136,9 @@ def validate_orca(cfg: ORCAConfig, prefix: str = "controller") -> ORCAConfig:
     _positive(prefix, "radius_margin", cfg.radius_margin, zero=True)
     _positive(prefix, "slowdown_power", cfg.slowdown_power, zero=True)
     _positive(prefix, "perturbation", cfg.perturbation, zero=True)
-    if not isinstance(cfg.seed, int) or isinstance(cfg.seed, bool):
+    if not is_int(cfg.seed):
         fail(f"{prefix}.seed", cfg.seed, "an integer")
-    if not isinstance(cfg.max_neighbors, int) or isinstance(cfg.max_neighbors, bool) or cfg.max_neighbors < 1:
+    if not is_int(cfg.max_neighbors) or cfg.max_neighbors < 1:
         fail(f"{prefix}.max_neighbors", cfg.max_neighbors, "an integer >= 1")
     if cfg.heading not in ORCA_HEADING_MODES:
         fail(f"{prefix}.heading", cfg.heading, f"one of {list(ORCA_HEADING_MODES)}")
@@ -150,7 +150,7 @@ def validate_orca(cfg: ORCAConfig, prefix: str = "controller") -> ORCAConfig:
 def validate_cadrl(cfg: CADRLConfig, prefix: str = "controller") -> CADRLConfig:
     """Checks a CADRLConfig (raises ConfigError naming the key); returns it."""
     m = cfg.max_others
-    if not isinstance(m, int) or isinstance(m, bool) or not 1 <= m <= CADRL_MAX_OTHERS:
+    if not is_int(m) or not 1 <= m <= CADRL_MAX_OTHERS:
         fail(f"{prefix}.max_others", m, f"an integer in [1, {CADRL_MAX_OTHERS}] (the network's slots)")
     if cfg.sorting not in CADRL_SORTING:
         fail(f"{prefix}.sorting", cfg.sorting, f"one of {list(CADRL_SORTING)}")

@@ -15,7 +15,7 @@ from typing import Any
 
 from omegaconf import OmegaConf
 
-from navrl.config.schema import fail
+from navrl.config.schema import fail, is_int
 
 
 @dataclass
@@ -74,7 +74,7 @@ def validate_deploy(cfg: DeployConfig, prefix: str = "deploy") -> DeployConfig:
     _positive(f"{prefix}.control_rate_hz", cfg.control_rate_hz, 1000.0)
     _positive(f"{prefix}.scan_timeout_s", cfg.scan_timeout_s, 60.0)
     _positive(f"{prefix}.odom_timeout_s", cfg.odom_timeout_s, 60.0)
-    if isinstance(cfg.threads, bool) or not isinstance(cfg.threads, int) or cfg.threads < 1:
+    if not is_int(cfg.threads) or cfg.threads < 1:
         fail(f"{prefix}.threads", cfg.threads, "an integer >= 1")
     if not str(cfg.policy).endswith((".onnx", ".pt")):
         fail(f"{prefix}.policy", cfg.policy, "an exported .onnx or .ts.pt file (navrl-export)")

@@ -8,9 +8,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
-from navrl.config.schema import fail
+from navrl.config.schema import fail, is_int
 
 ADVERSARY_NETWORKS = ("mlp", "conv")
 PRECISIONS = ("fp32", "bf16", "auto")
@@ -50,10 +49,6 @@ class ModelConfig:
     privileged_critic: bool = False
 
 
-def _is_int(value: Any) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
-
-
 def validate_model(cfg: ModelConfig, prefix: str = "model") -> ModelConfig:
     """Checks every ModelConfig value; raises ConfigError naming the key; returns cfg for chaining."""
     positive = (
@@ -69,11 +64,11 @@ def validate_model(cfg: ModelConfig, prefix: str = "model") -> ModelConfig:
     )
     for name in positive:
         value = getattr(cfg, name)
-        if not _is_int(value) or value < 1:
+        if not is_int(value) or value < 1:
             fail(f"{prefix}.{name}", value, "an integer >= 1")
     for name in ("conv1_padding", "conv2_padding"):
         value = getattr(cfg, name)
-        if not _is_int(value) or value < 0:
+        if not is_int(value) or value < 0:
             fail(f"{prefix}.{name}", value, "an integer >= 0")
     log_std = cfg.init_log_std
     if (

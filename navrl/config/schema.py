@@ -274,6 +274,11 @@ def steps_in(seconds: float, dt: float) -> int:
     return max(1, math.ceil(seconds / dt - 1e-9))
 
 
+def is_int(value: Any) -> bool:
+    """True for an int that is not a bool (YAML's true/false must not pass as 1/0)."""
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
 def fail(key: str, value: Any, allowed: str) -> None:
     """Raises the ConfigError every schema uses: key, value and what is allowed."""
     raise ConfigError(f"invalid config value {key}={value!r}: allowed {allowed}")
@@ -331,7 +336,7 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
         fail(f"{prefix}.lidar.cull", cfg.lidar.cull, "true or false")
     for key in ("cull_compiled_min_pairs", "cull_eager_min_pairs"):
         value = getattr(cfg.lidar, key)
-        if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+        if not is_int(value) or value < 0:
             fail(f"{prefix}.lidar.{key}", value, "an integer >= 0")
     if cfg.adversary_neighbors is not None and cfg.adversary_neighbors < 0:
         fail(f"{prefix}.adversary_neighbors", cfg.adversary_neighbors, "null or an integer >= 0")
@@ -354,7 +359,7 @@ def validate_opponents(cfg: OpponentConfig, prefix: str = "env.opponents") -> No
     _check_range(f"{prefix}.tau_rehearsal", cfg.tau_rehearsal, 0.0, 1.0)
     _check_range(f"{prefix}.pool_fraction", cfg.pool_fraction, 0.0, 1.0 - cfg.scripted_fraction)
     slots = cfg.pool_slots
-    if isinstance(slots, bool) or not isinstance(slots, int) or not 1 <= slots <= MAX_POOL_SLOTS:
+    if not is_int(slots) or not 1 <= slots <= MAX_POOL_SLOTS:
         fail(f"{prefix}.pool_slots", cfg.pool_slots, f"an integer in [1, {MAX_POOL_SLOTS}]")
     if not cfg.strategies:
         fail(f"{prefix}.strategies", cfg.strategies, f"a non-empty subset of {list(SCRIPTED_STRATEGIES)}")
@@ -386,7 +391,7 @@ def validate_counts(cfg: ScenarioConfig, env: EnvConfig, prefix: str = "scenario
     limit = max_agents(cfg, env)
     for name in ("n_navigators", "n_adversaries"):
         value = getattr(cfg, name)
-        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= limit:
+        if not is_int(value) or not 0 <= value <= limit:
             fail(f"{prefix}.{name}", value, f"an integer in [0, {limit}] (footprints that fit the arena)")
     if cfg.n_navigators + cfg.n_adversaries > limit:
         fail(f"{prefix}.n_adversaries", cfg.n_adversaries, f"n_navigators + n_adversaries <= {limit}")

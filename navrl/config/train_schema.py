@@ -13,6 +13,7 @@ from navrl.config.schema import (
     GameConfig,
     ScenarioConfig,
     fail,
+    is_int,
     is_validated,
     mark_validated,
     validate,
@@ -369,7 +370,7 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
 
 def validate_pool(cfg: TrainConfig) -> None:
     """Checks ``pool.every`` and that pooled rows have learned adversaries to snapshot."""
-    if isinstance(cfg.pool.every, bool) or not isinstance(cfg.pool.every, int) or cfg.pool.every < 1:
+    if not is_int(cfg.pool.every) or cfg.pool.every < 1:
         fail("pool.every", cfg.pool.every, "an integer >= 1 (iterations between snapshots)")
     fraction = cfg.env.opponents.pool_fraction
     adversarial = cfg.scenario.layout == "adversarial" and cfg.scenario.n_adversaries > 0

@@ -60,11 +60,13 @@ class AdversaryPool(TensorDictModuleBase):
         """td with ``("adversary", "action")`` ``[*B, M, 2]`` -> the pooled rows' replaced."""
         code = td.get(OPPONENT).squeeze(-1)  # [*B]
         action = td.get((ADV, "action"))
+        inputs = td.select(*self._actor_keys)
         for slot, snapshot in enumerate(self.snapshots):
             rows = code == POOL_CODE_BASE + slot
             if not bool(rows.any()):
                 continue
-            pooled = snapshot(td.select(*self._actor_keys).clone(False)).get((ADV, "action"))
-            action = torch.where(rows[..., None, None], pooled.to(action.dtype), action)
+            # Each slot runs on its own rows only (a few % of the batch), not the whole batch.
+            pooled = snapshot(inputs[rows]).get((ADV, "action"))
+            action = action.index_put((rows,), pooled.to(action.dtype))
         td.set((ADV, "action"), action)
         return td

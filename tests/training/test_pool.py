@@ -79,8 +79,9 @@ def test_the_pool_replaces_only_its_rows_with_its_slots_actions():
     td.set((ADV, "action"), learned.clone())
     out = pool(td)[ADV, "action"]
     assert torch.equal(out[[0, 3]], learned[[0, 3]])  # learned and scripted rows: untouched
-    assert torch.equal(out[1], expected[0][1])
-    assert torch.equal(out[[2, 4]], expected[1][[2, 4]])
+    # Each slot runs on its own rows only: the same maths, a smaller batch (last-bit differences).
+    torch.testing.assert_close(out[1], expected[0][1])
+    torch.testing.assert_close(out[[2, 4]], expected[1][[2, 4]])
     assert not torch.equal(expected[0][[2, 4]], expected[1][[2, 4]])
 
 
