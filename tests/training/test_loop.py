@@ -104,13 +104,18 @@ def test_drlmaca_experiment_trains_shared_policy_without_adversaries(tmp_path):
     from navrl.config import load, to_train_config
     from tests.training.conftest import TINY
 
-    cfg = to_train_config(load("train.yaml", ["experiment=drlmaca", *TINY, "scenario.n_navigators=3"]))
+    short_scenes = ["validation.scene_episodes=2", "validation.scene_time_limit=2"]
+    overrides = ["experiment=drlmaca", *TINY, "scenario.n_navigators=3", *short_scenes]
+    cfg = to_train_config(load("train.yaml", overrides))
     assert cfg.scenario.layout == "random" and cfg.scenario.n_adversaries == 0
+    # Selection on the robots-only scenes (no adversary entries: it never meets one).
+    assert cfg.validation.opponents == [] and cfg.validation.scenes == ["swap6", "circle"]
     trainer = Trainer(cfg, tmp_path)
     assert set(trainer.modules) == {"navigator_actor", "navigator_critic"}
     before = [p.detach().clone() for p in trainer.modules["navigator_actor"].parameters()]
     summary = trainer.run()
     assert summary["frames"] == 2 * 6 * 16
+    assert trainer.best is not None and (tmp_path / "best_policy.pt").is_file()  # the last iteration
     assert any(not torch.equal(a, b) for a, b in zip(before, trainer.modules["navigator_actor"].parameters()))
 
 
