@@ -1,3 +1,3 @@
+- seed=0
+- name=drlmaca_s0
 - experiment=drlmaca
-- iterations=120
-- name=drlmaca

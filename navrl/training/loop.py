@@ -322,7 +322,9 @@ class Trainer:
         if logger is not None:
             for key, value in scores.items():
                 logger.log_scalar(key, float(value), step=self.iteration)
-        if math.isfinite(score) and (self.best is None or score > self.best["score"]):
+        # A tie goes to the later snapshot: equally scored, it has trained longer (a robots-only
+        # run can validate 100% at several iterations; the last of them drove faster in session 11).
+        if math.isfinite(score) and (self.best is None or score >= self.best["score"]):
             self.best = {"iteration": self.iteration, "score": score, "tau": tau}
             self.save(self.run_dir / "checkpoints" / "best.pt")
             self.export_policy(self.run_dir / "best_policy.pt")

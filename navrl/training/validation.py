@@ -4,8 +4,8 @@ The slice is what the robustness suite asks of a protagonist, on its own seeds: 
 adversaries it may never have trained against (exact positions, at tau = 1 sizes, a fixed speed)
 in each paradigm of the run's scenario, and multi-robot scenes in which every robot runs the
 navigator (where a policy trained only against adversaries can lose its manners). The score is
-the mean success over the slice's entries; the trainer keeps the best-scoring iteration as
-``checkpoints/best.pt`` (and ``best_policy.pt``) beside ``last.pt``.
+the mean success over the slice's entries; the trainer keeps the best-scoring iteration (the
+latest of equal scores) as ``checkpoints/best.pt`` (and ``best_policy.pt``) beside ``last.pt``.
 
 The validation never touches the training RNG (it runs under ``torch.random.fork_rng``), so a run
 with validation trains exactly the weights of the same run without it.

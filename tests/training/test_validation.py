@@ -129,7 +129,7 @@ def test_trainer_keeps_the_best_validated_iteration(tmp_path):
     summary = trainer.run()
     scored = [(h["iteration"], h["validation/score"]) for h in trainer.history if "validation/score" in h]
     assert [i for i, _ in scored] == [1, 2, 3]
-    best_iteration, best_score = max(scored, key=lambda x: (x[1], -x[0]))
+    best_iteration, best_score = max(scored, key=lambda x: (x[1], x[0]))  # a tie: the latest
     assert summary["best"]["iteration"] == best_iteration
     assert summary["best"]["score"] == pytest.approx(best_score)
     # The selected actors are evaluated on the final evaluation's episodes too.
