@@ -54,7 +54,7 @@ def _faults(mode: str) -> int:
 @pytest.mark.skipif(not GLIBC, reason="mallopt is glibc's")
 def test_tuned_malloc_reuses_freed_step_buffers_instead_of_faulting_them_in_again():
     default, tuned = _faults("default"), _faults("tuned")
-    # Measured: ~230k faults in 90 steps with the pinned start-up threshold, under 10 tuned.
+    # Measured (session 10): 71,664 faults in the 10 timed steps with the pinned threshold, 2 tuned.
     assert default >= 2000, default
     assert tuned * 20 <= default, (tuned, default)
 

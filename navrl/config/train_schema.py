@@ -9,6 +9,8 @@ import torch
 
 from navrl.config.model_schema import ModelConfig, validate_model
 from navrl.config.schema import (
+    SCRIPTED_STRATEGIES,
+    ConfigError,
     EnvConfig,
     GameConfig,
     ScenarioConfig,
@@ -384,8 +386,6 @@ def validate_pool(cfg: TrainConfig) -> None:
 
 def validate_scene_rows(cfg: TrainConfig) -> None:
     """Checks ``scene_rows.*`` and that the scene fits the arena (raises ConfigError naming the key)."""
-    from navrl.config.schema import ConfigError
-
     r = cfg.scene_rows
     if r.envs < 0:
         fail("scene_rows.envs", r.envs, "an integer >= 0 (0: off)")
@@ -410,9 +410,6 @@ def validate_scene_rows(cfg: TrainConfig) -> None:
 
 def validate_validation(v: ValidationConfig, prefix: str = "validation") -> None:
     """Checks ``validation.*``: counts, tau, opponents and scenes (raises ConfigError naming the key)."""
-
-    from navrl.config.schema import SCRIPTED_STRATEGIES
-
     if v.every < 0:
         fail(f"{prefix}.every", v.every, "an integer >= 0 (0: off)")
     if not 0 <= v.start_tau <= 1:
