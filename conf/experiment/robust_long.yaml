@@ -1,9 +1,17 @@
 # @package _global_
-# The robust recipe (experiment=robust) at twice the budget: tau 0 -> 1 over the first 400 of 600
-# iterations, 2.46M frames (~40 min on 2 cores, quiet). Session 5 measured it on the robustness
-# suite: mean 43% [42, 43] vs 40% [39, 40] for the same seed at 1.23M frames (docs/results.md).
-# Reproduce navrl_robust_long with
-#   navrl-train experiment=robust_long schedule=sigmoid
+# The robust recipe at twice the budget, with the two additions that kept the multi-robot scenes
+# (sessions 9-12, docs/results.md): tau 0 -> 1 over the first 400 of 600 iterations (2.76M
+# frames, ~75 min on 2 quiet cores, validations included). On top of experiment=robust:
+#  - half the rows play scripted adversaries, drawn from pursuit, interception, goal-line blockers
+#    and walkers that cross on their own paths (the suite's held-out families are not among them:
+#    no standing crowds, no 1.5 m/s variants);
+#  - 8 self-play rows of random 6-robot layouts (every robot the protagonist's policy), their
+#    loss at half the weight of the game's;
+#  - a fifth of the rows play one of 4 past snapshots of the learned adversaries, the oldest
+#    replaced every 50 iterations.
+# Three seeds (0, 1, 2): suite 43-44%, swap6 98.6-99.7%, circle 95.5-99.7%.
+# Reproduce navrl_robust_long (seed 2, the median seed on the suite) with
+#   navrl-train experiment=robust_long schedule=sigmoid seed=2
 defaults:
   - robust
   - _self_
@@ -12,11 +20,20 @@ name: robust_long
 iterations: 600
 schedule:
   horizon: 400
+env:
+  opponents:
+    strategies: [pursuit, lead, blocker, walker]
+    scripted_fraction: 0.5
+    pool_fraction: 0.2
+    pool_slots: 4
+pool:
+  every: 50
+scene_rows:
+  envs: 8
+  loss_weight: 0.5
 # Checkpoint selection (session 6): the multi-robot scenes swing by 10+ points between
-# neighbouring snapshots (seed 1, circle: 60-93% over iterations 225-600) while the adversary sets
-# move a few points, so the run keeps the best validated iteration as best_policy.pt (what ships)
-# beside policy.pt. Seed 1 selected by hand this way: circle 94.6% vs 79.2% for the last iteration,
-# swap6 94.4% vs 90.1%, suite mean 43% vs 44%.
+# neighbouring snapshots while the adversary sets move a few points, so the run keeps the best
+# validated iteration as best_policy.pt (what ships) beside policy.pt.
 validation:
   every: 25
   scenes: [swap6, circle]
