@@ -17,6 +17,8 @@ env:
     noise_std: 0.0
     dropout: 0.0
     cull: true
+    cull_compiled_min_pairs: 20480
+    cull_eager_min_pairs: 384
   aggressiveness:
     max_speed:
     - 0.0
@@ -40,14 +42,18 @@ env:
   adversary_crash: remove
   check_actions: true
   compile: true
+  tune_allocator: true
   adversary_neighbors: null
   opponents:
-    scripted_fraction: 0.4
+    scripted_fraction: 0.5
     strategies:
     - pursuit
     - lead
     - blocker
+    - walker
     tau_rehearsal: 0.25
+    pool_fraction: 0.2
+    pool_slots: 4
     speed_scale:
     - 0.6
     - 1.0
@@ -106,6 +112,8 @@ algo:
   max_grad_norm: 0.5
   normalize_advantage: true
   train_adversaries: true
+  adversary_lr_scale: 1.0
+  adversary_train_until: 1.0
   max_nonfinite_updates: 10
 model:
   conv_channels: 32
@@ -141,11 +149,39 @@ logger:
   backend: csv
   project: navrl
   log_every: 1
-name: robust_long
-seed: 1
+name: pool_s2
+seed: 2
 iterations: 600
-checkpoint_every: 25
+checkpoint_every: 10
 eval_episodes: 200
-resume: null
+resume: /work/runs/s11/pool_s2/checkpoints/last.pt
 threads: 0
 train_device: cpu
+validation:
+  every: 25
+  start_tau: 1.0
+  opponents:
+  - pursuit
+  - lead
+  - blocker
+  - still
+  max_speed: 1.0
+  episodes: 48
+  scenes:
+  - swap6
+  - circle
+  scene_navigators: 8
+  scene_episodes: 32
+  scene_jitter: 0.1
+  time_limit: 25.0
+  scene_time_limit: 60.0
+  seed: 31337
+scene_rows:
+  envs: 8
+  layout: random
+  navigators: 6
+  wall_margin: 6.0
+  horizon: 64
+  loss_weight: 0.5
+pool:
+  every: 50

@@ -1,4 +1,12 @@
+- seed=2
+- name=pool_s2
 - experiment=robust_long
 - schedule=sigmoid
-- seed=1
-- checkpoint_every=25
+- env.opponents.strategies=[pursuit,lead,blocker,walker]
+- env.opponents.scripted_fraction=0.5
+- scene_rows.envs=8
+- scene_rows.loss_weight=0.5
+- env.opponents.pool_fraction=0.2
+- env.opponents.pool_slots=4
+- pool.every=50
+- resume=/work/runs/s11/pool_s2/checkpoints/last.pt

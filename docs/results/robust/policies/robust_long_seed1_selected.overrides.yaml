@@ -1,0 +1,4 @@
+- experiment=robust_long
+- schedule=sigmoid
+- seed=1
+- checkpoint_every=25
