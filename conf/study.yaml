@@ -47,6 +47,8 @@ hydra:
 suite:
   cache_dir: null           # null: <run dir>/cells; point it at a kept folder to reuse cells across runs
   only: []                  # set names to run (empty: all)
+  recipes: {}               # recipe -> its seeds: +suite.recipes.pool=[a.pt,b.pt,c.pt] (seeds resampled)
+  from_results: []          # saved robust.json files: score their cells instead of running any
   sets:
     # (a) co-trained adversaries of each shipped policy, at the paper's literal tau = 1 (1.5 m/s)
     - {name: cotrained_discrete, kind: co-trained, adversary_policy: navrl_discrete}

@@ -160,6 +160,14 @@ class SuiteConfig:
     # Cell results are cached here (null: <run dir>/cells): a rerun with another controller list
     # evaluates only the new cells.
     cache_dir: str | None = None
+    # Recipe -> the controllers that are its seeds (each also in `controllers`): the study then
+    # adds a row per recipe, the mean over its seeds with an interval that resamples the seeds
+    # (``+suite.recipes.pool=[a.pt,b.pt,c.pt] +suite.recipes.scene=[d.pt,e.pt]``: new keys take
+    # Hydra's ``+``; the first recipe is the reference of the deltas).
+    recipes: dict[str, list[str]] = field(default_factory=dict)
+    # Saved results (robust.json of earlier suite runs) to score instead of running cells: the
+    # cells of the labels named in `controllers` are taken from them (the first file that has one).
+    from_results: list[str] = field(default_factory=list)
 
     @property
     def selected(self) -> list[AdversarySet]:
@@ -243,6 +251,17 @@ def validate_study(cfg: StudyConfig) -> StudyConfig:
         validate_best_response(cfg)
     if cfg.kind == "robust":
         validate_suite(cfg.suite)
+        missing = [p for p in cfg.suite.from_results if not Path(p).is_file()]
+        if missing:
+            fail("suite.from_results", missing, "robust.json files written by navrl-study robust")
+        for name, members in cfg.suite.recipes.items():
+            outside = [m for m in members if m not in cfg.controllers]
+            if len(members) < 2 or len(set(members)) != len(members) or outside:
+                fail(
+                    f"suite.recipes.{name}",
+                    list(members),
+                    "2 or more distinct controllers, each in `controllers`",
+                )
     validate_eval(cfg)
     return cfg
 

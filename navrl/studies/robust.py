@@ -6,7 +6,12 @@ noisy perception), scripted strategies with exact positions (navrl/game/scripted
 crowd. For each (set, scenario, controller) cell ``episodes`` seeded episodes run in one batched
 env (the same layouts for every controller and set). Scores per controller and paradigm: the mean
 success over the sets (95% normal interval from the cells' binomial variances; sets are fixed, not
-sampled) and the worst set (its Wilson interval).
+sampled) and the worst set (its Wilson interval). ``suite.recipes`` groups controllers that are
+seeds of one training recipe: each recipe's score is the mean over its seeds, its interval from a
+two-level bootstrap (seeds with replacement, then every cell's episodes as a binomial draw), so it
+widens with the spread between seeds; the first recipe is the reference of every ``delta``.
+``suite.from_results`` scores the cells of saved ``robust.json`` files instead of running any (to
+join seeds evaluated in separate runs).
 
 Writes into the run directory: ``robust.json`` (cells and scores), ``robust.csv`` (cells),
 ``robust.md`` (the matrix and the scores) and ``figures/robust.png`` (a heat map per paradigm).
@@ -24,6 +29,7 @@ from pathlib import Path
 from statistics import NormalDist
 from typing import Any
 
+import numpy as np
 from tqdm import tqdm
 
 from navrl.config.schema import ENV_RESULT_NEUTRAL_KEYS, LIDAR_RESULT_NEUTRAL_KEYS, ConfigError
@@ -165,6 +171,26 @@ def run_cells(study: StudyConfig, cache_dir: Path, progress: bool = True) -> lis
     return records
 
 
+def saved_cells(paths: list[str], controllers: list[str]) -> list[dict[str, Any]]:
+    """The cells of ``controllers`` (labels) from saved ``robust.json`` files, in ``controllers``
+    order; a label's cells come from the first file that has any."""
+    found: dict[str, list[dict[str, Any]]] = {}
+    for path in paths:
+        try:
+            cells = json.loads(Path(path).read_text())["cells"]
+        except (OSError, ValueError, KeyError, TypeError) as err:
+            raise ConfigError(
+                f"suite.from_results: {path} is not a robust.json of navrl-study robust ({err})"
+            ) from err
+        for name in {c["controller"] for c in cells} - set(found):
+            found[name] = [c for c in cells if c["controller"] == name]
+    labels = unique_labels(list(controllers))
+    missing = [labels[c] for c in controllers if labels[c] not in found]
+    if missing:
+        raise ConfigError(f"suite.from_results: no cells for {missing} (the files hold {sorted(found)})")
+    return [cell for c in controllers for cell in found[labels[c]]]
+
+
 def successes(record: dict[str, Any]) -> tuple[int, int]:
     """(successful robot-episodes, scored robot-episodes) of a cell record."""
     n = int(record["robot_episodes"])
@@ -201,6 +227,86 @@ def scores(records: list[dict[str, Any]], level: float = 0.95) -> list[dict[str,
                 }
             )
     return out
+
+
+def recipe_scores(
+    records: list[dict[str, Any]],
+    recipes: dict[str, list[str]],
+    level: float = 0.95,
+    samples: int = 4000,
+    seed: int = 0,
+) -> list[dict[str, Any]]:
+    """Per recipe (``name -> member labels``, as in ``records``) and scenario (and ``all``): the mean
+    over its seeds of each seed's mean success over the sets, a seed-resampling bootstrap interval,
+    the per-seed means and the difference to the first recipe (with its interval)."""
+    rng = np.random.default_rng(seed)
+    alpha = (1 - level) / 2
+    scenarios = [*dict.fromkeys(r["scenario"] for r in records), "all"]
+
+    def cells_of(member: str, scenario: str) -> np.ndarray:
+        """(successes, episodes) of each of a member's cells ``[C, 2]``, in a fixed (set, scenario) order."""
+        cells = sorted(
+            (r for r in records if r["controller"] == member and scenario in (r["scenario"], "all")),
+            key=lambda r: (r["set"], r["scenario"]),
+        )
+        if not cells:
+            raise ConfigError(f"suite.recipes: {member!r} has no cells in the {scenario!r} results")
+        return np.array([successes(r) for r in cells], dtype=float)
+
+    draws, out = {}, []
+    for name, members in recipes.items():
+        for scenario in scenarios:
+            counts = np.stack([cells_of(m, scenario) for m in members])  # [S, C, 2]
+            episodes, rates = counts[..., 1], counts[..., 0] / counts[..., 1]
+            pick = rng.integers(0, len(members), size=(samples, len(members)))
+            redrawn = rng.binomial(episodes[pick].astype(np.int64), rates[pick]) / episodes[pick]
+            draws[name, scenario] = redrawn.mean(axis=(1, 2))  # [samples]
+            per_seed = rates.mean(axis=1)
+            record = {
+                "recipe": name,
+                "scenario": scenario,
+                "seeds": list(members),
+                "mean_success": float(per_seed.mean()),
+                "mean_success_ci": [float(np.quantile(draws[name, scenario], q)) for q in (alpha, 1 - alpha)],
+                "per_seed": [float(x) for x in per_seed],
+            }
+            reference = next(iter(recipes))
+            if name != reference:
+                diff = draws[name, scenario] - draws[reference, scenario]
+                base = next(r for r in out if r["recipe"] == reference and r["scenario"] == scenario)
+                record["delta"] = record["mean_success"] - base["mean_success"]
+                record["delta_ci"] = [float(np.quantile(diff, q)) for q in (alpha, 1 - alpha)]
+            out.append(record)
+    return out
+
+
+def recipe_markdown(rows: list[dict[str, Any]]) -> str:
+    """The recipes' table: mean over seeds [interval] per scenario, per-seed means, delta."""
+    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
+    recipes = list(dict.fromkeys(r["recipe"] for r in rows))
+    at = {(r["recipe"], r["scenario"]): r for r in rows}
+    head = ["recipe", "seeds", *scenarios, "per seed (all)", f"delta vs {recipes[0]} (all)"]
+    lines = [
+        "### recipes (mean over seeds [95% CI, seeds resampled])",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
+    for name in recipes:
+        row = [name, str(len(at[name, scenarios[0]]["seeds"]))]
+        for s in scenarios:
+            r = at[name, s]
+            lo, hi = r["mean_success_ci"]
+            row.append(f"{100 * r['mean_success']:.1f}% [{100 * lo:.1f}, {100 * hi:.1f}]")
+        whole = at[name, "all"]
+        row.append(" / ".join(f"{100 * x:.1f}" for x in whole["per_seed"]))
+        if "delta" in whole:
+            lo, hi = whole["delta_ci"]
+            row.append(f"{100 * whole['delta']:+.1f} [{100 * lo:+.1f}, {100 * hi:+.1f}]")
+        else:
+            row.append("-")
+        lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines)
 
 
 def _pct(value: float) -> str:
@@ -307,14 +413,21 @@ def run_robust(study: StudyConfig, run_dir: str | Path, progress: bool = True) -
     """Runs the suite; writes robust.json/.csv/.md and the figure; returns the Markdown."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    cache = Path(study.suite.cache_dir) if study.suite.cache_dir else run_dir / "cells"
-    records = run_cells(study, cache, progress)
+    if study.suite.from_results:
+        records = saved_cells(study.suite.from_results, list(study.controllers))
+    else:
+        cache = Path(study.suite.cache_dir) if study.suite.cache_dir else run_dir / "cells"
+        records = run_cells(study, cache, progress)
     score_rows = scores(records, study.ci_level)
-    (run_dir / JSON_NAME).write_text(
-        json.dumps(json_safe({"cells": records, "scores": score_rows}), indent=2)
-    )
+    labels = unique_labels(list(study.controllers))
+    recipes = {name: [labels[m] for m in members] for name, members in study.suite.recipes.items()}
+    recipe_rows = recipe_scores(records, recipes, study.ci_level) if recipes else []
+    results = {"cells": records, "scores": score_rows} | ({"recipes": recipe_rows} if recipe_rows else {})
+    (run_dir / JSON_NAME).write_text(json.dumps(json_safe(results), indent=2))
     write_csv(records, run_dir / CSV_NAME)
     text = markdown(records, score_rows)
+    if recipe_rows:
+        text += "\n\n" + recipe_markdown(recipe_rows)
     (run_dir / MD_NAME).write_text(text + "\n")
     if study.figures:
         plot_matrix(records, run_dir / "figures" / FIGURE, "success against each adversary set (tau = 1)")

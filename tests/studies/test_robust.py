@@ -14,7 +14,7 @@ import pytest
 from navrl.config import load
 from navrl.config.schema import ConfigError
 from navrl.config.study_schema import AdversarySet, StudyConfig, SuiteConfig, validate_study
-from navrl.studies.robust import scores, set_config, unique_labels
+from navrl.studies.robust import recipe_markdown, recipe_scores, scores, set_config, unique_labels
 from tests.evaluation.conftest import save_tiny_policy
 
 
@@ -58,6 +58,55 @@ def test_scores_hand_computed():
     assert overall["worst_success"] == 0.1 and overall["worst_set"] == "s2 (blocking)"
 
 
+def _seeds(recipe_rates: dict[str, list[float]], episodes: int = 200) -> list[dict]:
+    """Cells of controllers named after their recipe and seed: one set per rate, one scenario."""
+    return [
+        _cell(f"{name}{seed}", "chasing", f"s{i}", rate, episodes)
+        for name, per_seed in recipe_rates.items()
+        for seed, rates in enumerate(per_seed)
+        for i, rate in enumerate(rates)
+    ]
+
+
+def test_recipe_scores_average_seeds_and_widen_with_their_spread():
+    # Both recipes average 0.5 over seeds; "agree" has identical seeds, "split" seeds 0.3 and 0.7.
+    records = _seeds({"agree": [[0.4, 0.6], [0.4, 0.6]], "split": [[0.2, 0.4], [0.6, 0.8]]}, 400)
+    rows = recipe_scores(records, {"agree": ["agree0", "agree1"], "split": ["split0", "split1"]})
+    at = {(r["recipe"], r["scenario"]): r for r in rows}
+    agree, split = at["agree", "all"], at["split", "all"]
+    assert agree["per_seed"] == pytest.approx([0.5, 0.5]) and split["per_seed"] == pytest.approx([0.3, 0.7])
+    assert agree["mean_success"] == pytest.approx(0.5) and split["mean_success"] == pytest.approx(0.5)
+    assert at["agree", "chasing"]["mean_success"] == pytest.approx(0.5)
+    width = {k: r["mean_success_ci"][1] - r["mean_success_ci"][0] for k, r in (("a", agree), ("s", split))}
+    # Seeds resampled: two seeds 0.4 apart leave means of 0.3 / 0.5 / 0.7 (a quarter each way).
+    assert width["s"] > 0.3 > 0.06 > width["a"] > 0
+    lo, hi = agree["mean_success_ci"]
+    assert lo < 0.5 < hi
+    assert "delta" not in agree and split["delta"] == pytest.approx(0.0)
+    assert split["delta_ci"][0] < 0 < split["delta_ci"][1]
+    md = recipe_markdown(rows)
+    assert "| agree | 2 | 50.0% [" in md and "| split | 2 |" in md and "30.0 / 70.0" in md
+
+
+def test_recipe_scores_see_a_real_difference():
+    records = _seeds(
+        {"low": [[0.30, 0.32], [0.31, 0.29], [0.30, 0.30]], "high": [[0.5, 0.52], [0.49, 0.51], [0.5, 0.5]]}
+    )
+    rows = recipe_scores(records, {"low": ["low0", "low1", "low2"], "high": ["high0", "high1", "high2"]})
+    high = next(r for r in rows if r["recipe"] == "high" and r["scenario"] == "all")
+    assert high["delta"] == pytest.approx(0.2, abs=1e-9)
+    assert 0.1 < high["delta_ci"][0] < 0.2 < high["delta_ci"][1] < 0.3
+
+
+def test_recipes_must_name_two_listed_controllers():
+    suite = SuiteConfig(sets=[AdversarySet(name="a")], recipes={"r": ["x", "y"]})
+    validate_study(StudyConfig(kind="robust", controllers=["x", "y"], suite=suite))
+    for controllers, members in ((["x", "y"], ["x"]), (["x"], ["x", "y"]), (["x", "y"], ["x", "x"])):
+        bad = SuiteConfig(sets=[AdversarySet(name="a")], recipes={"r": members})
+        with pytest.raises(ConfigError, match=r"suite.recipes.r="):
+            validate_study(StudyConfig(kind="robust", controllers=controllers, suite=bad))
+
+
 @pytest.mark.parametrize(
     ("suite", "key"),
     [
@@ -81,12 +130,12 @@ def test_shipped_suite_composes():
     assert {s["kind"] for s in cfg.suite.sets} == {"co-trained", "authors", "scripted", "crowd"}
 
 
-def _study(run, cache, controllers):
+def _study(run, cache, controllers, *extra):
     cmd = [
         sys.executable, "-m", "navrl.cli.study", "robust", f"controllers=[{','.join(controllers)}]",
         "scenarios=[chasing,blocking]", "episodes=6", "time_limit=6",
         "suite.only=[pursuit_1.0,blocker_1.5,standing_crowd]", f"suite.cache_dir={cache}",
-        f"hydra.run.dir={run}",
+        f"hydra.run.dir={run}", *extra,
     ]  # fmt: skip
     return subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "OMP_NUM_THREADS": "1"})
 
@@ -97,7 +146,10 @@ def test_cli_runs_the_suite_and_reuses_cached_cells(tmp_path):
     proc = _study(tmp_path / "run1", cache, ["straight"])
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert len(list(cache.glob("*.json"))) == 3 * 2  # sets x scenarios
-    proc = _study(tmp_path / "run2", cache, ["straight", str(policy)])
+    # The two as seeds of one recipe: a recipe row beside the per-controller scores.
+    proc = _study(
+        tmp_path / "run2", cache, ["straight", str(policy)], f"+suite.recipes.both=[straight,{policy}]"
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert len(list(cache.glob("*.json"))) == 3 * 2 * 2  # only the new controller's cells ran
     data = json.loads((tmp_path / "run2" / "robust.json").read_text())
@@ -114,6 +166,23 @@ def test_cli_runs_the_suite_and_reuses_cached_cells(tmp_path):
     }
     md = (tmp_path / "run2" / "robust.md").read_text()
     assert "### chasing" in md and "| straight |" in md and "robust score" in md
+    both = {r["scenario"]: r for r in data["recipes"]}
+    mean = {s["scenario"]: s["mean_success"] for s in data["scores"] if s["controller"] == "straight"}
+    tiny = {s["scenario"]: s["mean_success"] for s in data["scores"] if s["controller"] == "tiny"}
+    assert both["all"]["per_seed"] == pytest.approx([mean["all"], tiny["all"]])
+    assert "### recipes" in md and "| both | 2 |" in md
+    # The same scores from the saved file, no episode run (an empty cache would otherwise fill).
+    saved = tmp_path / "run2" / "robust.json"
+    extra = (f"suite.from_results=[{saved}]", "+suite.recipes.both=[straight,tiny]")
+    proc = _study(tmp_path / "run3", tmp_path / "empty", ["tiny", "straight"], *extra)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    again = json.loads((tmp_path / "run3" / "robust.json").read_text())
+    assert not (tmp_path / "empty").exists()
+    assert {c["controller"] for c in again["cells"][:3]} == {"tiny"}  # in `controllers` order
+    assert sorted(again["scores"], key=str) == sorted(data["scores"], key=str)
+    assert again["recipes"] == data["recipes"]
+    proc = _study(tmp_path / "run4", cache, ["nobody"], f"suite.from_results=[{saved}]")
+    assert proc.returncode == 2 and "suite.from_results: no cells for ['nobody']" in proc.stderr
     assert (tmp_path / "run2" / "figures" / "robust.png").stat().st_size > 1000
     assert (tmp_path / "run2" / "robust.csv").read_text().count("\n") == 1 + len(cells)
 
