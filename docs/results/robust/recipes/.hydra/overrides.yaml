@@ -1,0 +1,8 @@
+- kind=robust
+- controllers=[robust_long_seed0_last,robust_long_seed1_last,robust_long_seed2_last,scene_s0_selected,scene_s1_selected,scene_s2_selected,pool_s0_selected,robust_pool_seed1_selected,robust_pool_seed2_selected,navrl_robust,robust_seed1,robust_seed2]
+- suite.from_results=[docs/results/robust/robust.json,docs/results/robust/scene_seed0/robust.json,docs/results/robust/scene_seed1/robust.json,docs/results/robust/scene_seed2/robust.json,docs/results/robust/pool_seed0/robust.json,docs/results/robust/pool_seed1/robust.json,docs/results/robust/pool_seed2/robust.json]
+- +suite.recipes.robust_long_s6=[robust_long_seed0_last,robust_long_seed1_last,robust_long_seed2_last]
+- +suite.recipes.scene_rows=[scene_s0_selected,scene_s1_selected,scene_s2_selected]
+- +suite.recipes.pool=[pool_s0_selected,robust_pool_seed1_selected,robust_pool_seed2_selected]
+- +suite.recipes.robust_300it=[navrl_robust,robust_seed1,robust_seed2]
+- figures=false
