@@ -256,7 +256,13 @@ def recipe_scores(
     draws, out = {}, []
     for name, members in recipes.items():
         for scenario in scenarios:
-            counts = np.stack([cells_of(m, scenario) for m in members])  # [S, C, 2]
+            per_member = [cells_of(m, scenario) for m in members]
+            if len({c.shape for c in per_member}) > 1:
+                sizes = {m: len(c) for m, c in zip(members, per_member, strict=True)}
+                raise ConfigError(
+                    f"suite.recipes.{name}: its seeds have different cells in {scenario!r} ({sizes})"
+                )
+            counts = np.stack(per_member)  # [S, C, 2]
             episodes, rates = counts[..., 1], counts[..., 0] / counts[..., 1]
             pick = rng.integers(0, len(members), size=(samples, len(members)))
             redrawn = rng.binomial(episodes[pick].astype(np.int64), rates[pick]) / episodes[pick]

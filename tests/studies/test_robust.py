@@ -98,6 +98,12 @@ def test_recipe_scores_see_a_real_difference():
     assert 0.1 < high["delta_ci"][0] < 0.2 < high["delta_ci"][1] < 0.3
 
 
+def test_recipe_seeds_must_share_their_cells():
+    records = _seeds({"r": [[0.4, 0.6], [0.5]]})
+    with pytest.raises(ConfigError, match=r"suite.recipes.r: its seeds have different cells"):
+        recipe_scores(records, {"r": ["r0", "r1"]})
+
+
 def test_recipes_must_name_two_listed_controllers():
     suite = SuiteConfig(sets=[AdversarySet(name="a")], recipes={"r": ["x", "y"]})
     validate_study(StudyConfig(kind="robust", controllers=["x", "y"], suite=suite))
