@@ -18,6 +18,7 @@ it), so neighbours start S m apart at every N and a culled scan should cost the 
     python benchmarks/sim_throughput.py --crowd-only --crowd 6 12 24 --modes eager
     python benchmarks/sim_throughput.py --crowd-only --crowd-spacing 1.5 --modes eager
     python benchmarks/sim_throughput.py --vmas --batches 64 1024 --scenarios swap6 --crowd
+    python benchmarks/sim_throughput.py --overrides env.lidar.cull_compiled_rays=false   # A/B a switch
 
 ``--vmas`` (needs ``pip install -e '.[bench]'``; never a runtime dependency) times VMAS's navigation
 scenario in the same run, with the swap's robots and beams (6 agents, 360 LIDAR rays), through
@@ -37,6 +38,7 @@ import time
 from pathlib import Path
 
 import torch
+import yaml
 from tensordict import TensorDictBase
 
 import navrl
@@ -181,6 +183,7 @@ def crowd_table(
     rounds: int,
     spacing: float | None = None,
     lidars: tuple[str, ...] = ("dense", "culled"),
+    overrides: dict | None = None,
 ) -> list[dict]:
     """Circle crowds, dense vs culled LIDAR; prints the table and the step-time ratios, returns rows."""
     where = "4 m radius" if spacing is None else f"neighbours {spacing} m apart"
@@ -196,6 +199,7 @@ def crowd_table(
             for _ in range(rounds):  # interleaved: load spikes land on both paths
                 for lidar in cells:
                     over = {
+                        **(overrides or {}),
                         "n_navigators": n,
                         "env.lidar.cull": lidar == "culled",
                         **crowd_layout(n, spacing),
@@ -253,6 +257,13 @@ def main() -> None:
     )
     parser.add_argument("--crowd-only", action="store_true", help="skip the scenario grid")
     parser.add_argument(
+        "--overrides",
+        nargs="*",
+        default=[],
+        metavar="KEY=VALUE",
+        help="env config keys for every navrl cell (env.lidar.cull_compiled_rays=false), YAML values",
+    )
+    parser.add_argument(
         "--rollout-steps", type=int, default=50, help="steps of the timed env.rollout a cell (0: skip it)"
     )
     parser.add_argument(
@@ -274,6 +285,12 @@ def main() -> None:
             parser.exit(2, "--vmas needs vmas: pip install -e '.[bench]'\n")
     if args.crowd_only:
         args.scenarios = []
+    overrides = {}
+    for item in args.overrides:
+        key, sep, value = item.partition("=")
+        if not sep:
+            parser.exit(2, f"--overrides: {item!r} is not KEY=VALUE\n")
+        overrides[key] = yaml.safe_load(value)
     rows = []
     header = f"{'scenario':<12} {'envs':>5} {'mode':<9} {'env-steps/s':>12} {'rollout/s':>10} {'step ms':>9}"
     header += f" {'kernel ms':>9}"
@@ -290,7 +307,9 @@ def main() -> None:
     for name in args.scenarios:
         for b in args.batches:
             for mode in args.modes:
-                r = time_env(SCENARIOS[name], b, mode == "compiled", args.seconds, args.rollout_steps)
+                r = time_env(
+                    SCENARIOS[name], b, mode == "compiled", args.seconds, args.rollout_steps, **overrides
+                )
                 r["scenario"] = name
                 rows.append(r)
                 show(name, r)
@@ -311,6 +330,7 @@ def main() -> None:
             args.rounds,
             args.crowd_spacing,
             tuple(args.crowd_lidars),
+            overrides,
         )
     meta = {
         "torch": torch.__version__,
@@ -319,6 +339,7 @@ def main() -> None:
         "processor": platform.processor(),
         "python": platform.python_version(),
         "navrl": navrl.__version__,
+        "overrides": overrides,
     }
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -32,6 +32,7 @@ lidar:
   cull: true       # test each beam only against the boxes it can hit (same readings as all boxes x all beams)
   cull_compiled_min_pairs: 20480  # compiled steps cull from this many (sensor, box) pairs; dense below (faster there)
   cull_eager_min_pairs: 384       # the same for eager scans (resets, env.compile=false)
+  cull_compiled_rays: true        # the cull's slab tests as torch.compile kernels (same readings)
 aggressiveness:    # [value at tau=0, value at tau=1], linear in between
   max_speed: [0.0, 1.5]
   side: [0.1, 0.4]

@@ -103,6 +103,9 @@ class LidarConfig:
     the cull's fixed cost of a few dozen small ops wins from a few hundred pairs (one scan, eager:
     mixed 64 rows (192 pairs) 2.02 ms culled vs 1.16 dense, 256 rows (768) 2.57 vs 3.53; swap6 4
     rows (120) 1.24 vs 0.91, 16 rows (480) 1.49 vs 1.82, 256 rows (7 680) 5.59 vs 52.3).
+    ``cull_compiled_rays``: the cull's slab tests run as ``torch.compile`` kernels (compiled once
+    per process, a few seconds; the same readings; eager where no toolchain is found): swap6, 1024
+    envs, one thread, 2.8 vs 12.5 ms of a 29.6 ms scan. The thresholds above were measured without it.
     """
 
     n_beams: int = 360
@@ -113,13 +116,14 @@ class LidarConfig:
     cull: bool = True
     cull_compiled_min_pairs: int = 20480
     cull_eager_min_pairs: int = 384
+    cull_compiled_rays: bool = True
 
 
 # LidarConfig fields that model the sensor's imperfections, not the layout a policy reads.
 LIDAR_NOISE_KEYS = ("noise_std", "dropout")
 # LidarConfig fields that choose between ray casters with bit-identical readings
 # (tests/sim/test_lidar_cull.py): neither what a policy reads nor what a result depends on.
-LIDAR_RESULT_NEUTRAL_KEYS = ("cull", "cull_compiled_min_pairs", "cull_eager_min_pairs")
+LIDAR_RESULT_NEUTRAL_KEYS = ("cull", "cull_compiled_min_pairs", "cull_eager_min_pairs", "cull_compiled_rays")
 # EnvConfig fields that are process settings (navrl/runtime.py): they change speed, not readings.
 ENV_RESULT_NEUTRAL_KEYS = ("tune_allocator",)
 
@@ -332,8 +336,9 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
     for key in ("compile", "check_actions", "tune_allocator"):
         if not isinstance(getattr(cfg, key), bool):
             fail(f"{prefix}.{key}", getattr(cfg, key), "true or false")
-    if not isinstance(cfg.lidar.cull, bool):
-        fail(f"{prefix}.lidar.cull", cfg.lidar.cull, "true or false")
+    for key in ("cull", "cull_compiled_rays"):
+        if not isinstance(getattr(cfg.lidar, key), bool):
+            fail(f"{prefix}.lidar.{key}", getattr(cfg.lidar, key), "true or false")
     for key in ("cull_compiled_min_pairs", "cull_eager_min_pairs"):
         value = getattr(cfg.lidar, key)
         if not is_int(value) or value < 0:

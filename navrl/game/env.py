@@ -13,7 +13,7 @@ from navrl.game.dynamics import GameDynamics
 from navrl.game.observations import adversary_view_size, goal_polar
 from navrl.game.rewards import ADVERSARY_TERMS, NAVIGATOR_TERMS
 from navrl.game.specs import make_specs
-from navrl.game.toolchain import compile_usable
+from navrl.game.toolchain import compile_blocker, compile_usable
 from navrl.runtime import tune_allocator
 from navrl.sim import Arena, Obstacles, World
 from navrl.sim.layouts import (
@@ -156,6 +156,9 @@ class NavigationGame(EnvBase):
             cull=ec.lidar.cull,
             cull_compiled_min_pairs=ec.lidar.cull_compiled_min_pairs,
             cull_eager_min_pairs=ec.lidar.cull_eager_min_pairs,
+            # Without a toolchain the slab tests run eagerly: the same readings, slower.
+            cull_compiled_rays=ec.lidar.cull_compiled_rays
+            and compile_blocker(torch.device(device).type) is None,
         )
         self.dynamics = GameDynamics(ec, self.world, self.n_navigators, self.n_adversaries)
         # The whole step (physics, LIDAR, rewards) compiles into a few fused kernels. Shapes are

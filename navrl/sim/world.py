@@ -33,7 +33,8 @@ class World:
     fuses into a few kernels: a compiled scan with fewer than ``cull_compiled_min_pairs``
     (sensor, box) pairs (batch x K x boxes each sensor sees) uses the dense test, and an eager one
     with fewer than ``cull_eager_min_pairs`` (where the cull's fixed cost of a few dozen small ops
-    exceeds what it saves).
+    exceeds what it saves). ``cull_compiled_rays``: the cull's slab tests run as compiled kernels
+    (same readings; the caller checks that torch.compile can build here).
     """
 
     def __init__(
@@ -48,9 +49,11 @@ class World:
         cull: bool = True,
         cull_compiled_min_pairs: int = 0,
         cull_eager_min_pairs: int = 0,
+        cull_compiled_rays: bool = False,
     ) -> None:
         self.arena = arena
         self.cull = bool(cull)
+        self.cull_compiled_rays = bool(cull_compiled_rays)
         self.cull_compiled_min_pairs = int(cull_compiled_min_pairs)
         self.cull_eager_min_pairs = int(cull_eager_min_pairs)
         self.max_range = float(max_range)
@@ -136,6 +139,7 @@ class World:
             math.inf if noisy else self.max_range,  # noise goes on before the clip
             visible,
             cull,
+            self.cull_compiled_rays,
         )
         if not noisy:
             return ranges

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from navrl.config import ConfigError, EnvConfig
 from navrl.config.schema import LidarConfig, validate_env
+from navrl.game.toolchain import compile_blocker
 from navrl.sim.layouts import Arena, Obstacles
 from navrl.sim.lidar import beam_angles, beam_interval, cull_windows, lidar_scan
 from navrl.sim.world import World
@@ -47,6 +48,10 @@ def test_culled_equals_dense_bit_for_bit_on_random_worlds(dtype, n_beams, max_ra
     for vis in (None, visible):
         dense, culled = both(pose, center, angle, half, n_beams, 4.5, max_range, vis)
         assert torch.equal(dense, culled), (dense - culled).abs().max()
+        if compile_blocker("cpu") is None:  # the compiled slab tests: the same operations, the same bits
+            a = beam_angles(n_beams, dtype=dtype)
+            args = (pose, center, angle, half, torch.cos(a), torch.sin(a), 4.5, max_range, vis)
+            assert torch.equal(lidar_scan(*args, cull=True, compiled=True), dense)
     # The worlds do exercise hits, misses and sensors inside boxes.
     assert bool((dense == 0).any()) and bool((dense < max_range).any())
 
@@ -135,6 +140,13 @@ def test_cull_windows_double_up_to_all_beams():
 def test_env_cull_key_selects_the_ray_caster_and_is_validated():
     assert make_env("swap6", num_envs=2).world.cull
     assert not make_env("swap6", num_envs=2, **{"env.lidar.cull": False}).world.cull
+    compiled = make_env("swap6", num_envs=2).world.cull_compiled_rays
+    assert compiled == (compile_blocker("cpu") is None)
+    assert not make_env(
+        "swap6", num_envs=2, **{"env.lidar.cull_compiled_rays": False}
+    ).world.cull_compiled_rays
+    with pytest.raises(ConfigError, match=r"env.lidar.cull_compiled_rays=1: allowed true or false"):
+        validate_env(EnvConfig(lidar=LidarConfig(cull_compiled_rays=1)))
     with pytest.raises(ConfigError, match=r"env.lidar.cull='maybe'"):
         make_env("swap6", num_envs=2, **{"env.lidar.cull": "maybe"})
     with pytest.raises(ConfigError, match=r"env.lidar.cull=1: allowed true or false"):
