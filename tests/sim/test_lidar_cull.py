@@ -163,7 +163,7 @@ def test_a_scan_culls_only_from_its_min_pairs(monkeypatch, rows, culled):
     seen = []
 
     def spy(*args):
-        seen.append(args[-1])
+        seen.append(args[9])  # lidar_scan's `cull`
         return lidar_scan(*args)
 
     monkeypatch.setattr(world_module, "lidar_scan", spy)
