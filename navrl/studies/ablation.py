@@ -118,14 +118,16 @@ def config_difference(config: dict[str, Any], reference: dict[str, Any], limit: 
 def bootstrap_seed_means(counts: np.ndarray, samples: int, rng: np.random.Generator) -> np.ndarray:
     """Bootstrap draws ``[samples]`` of the mean over seeds of per-seed success rates.
 
-    ``counts [S, 2]``: (successes, episodes) per seed. Seeds are resampled with replacement, then
-    each resampled seed's rate is redrawn as Binomial(episodes, rate) / episodes.
+    ``counts [S, 2]``: (successes, episodes) per seed, or ``[S, C, 2]`` per seed and cell (a seed's
+    rate is then the mean of its C cells' rates). Seeds are resampled with replacement, then each
+    resampled cell's rate is redrawn as Binomial(episodes, rate) / episodes.
     """
-    successes, episodes = counts[:, 0].astype(float), counts[:, 1].astype(np.int64)
+    counts = counts[:, None] if counts.ndim == 2 else counts  # [S, C, 2]
+    successes, episodes = counts[..., 0].astype(float), counts[..., 1].astype(np.int64)
     rates = successes / episodes
     pick = rng.integers(0, len(rates), size=(samples, len(rates)))
     draws = rng.binomial(episodes[pick], rates[pick]) / episodes[pick]
-    return draws.mean(axis=1)
+    return draws.mean(axis=(1, 2))
 
 
 def aggregate(

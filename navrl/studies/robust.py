@@ -39,6 +39,7 @@ from navrl.evaluation.report import evaluated_record, json_safe, label
 from navrl.evaluation.runner import run_cell
 from navrl.evaluation.scenarios import load_scenario
 from navrl.evaluation.suite import preflight
+from navrl.studies.ablation import bootstrap_seed_means
 
 JSON_NAME, CSV_NAME, MD_NAME, FIGURE = "robust.json", "robust.csv", "robust.md", "robust.png"
 CELL_KEYS = ("success_rate", "collision_rate", "timeout_rate", "extra_time", "average_speed")
@@ -263,11 +264,8 @@ def recipe_scores(
                     f"suite.recipes.{name}: its seeds have different cells in {scenario!r} ({sizes})"
                 )
             counts = np.stack(per_member)  # [S, C, 2]
-            episodes, rates = counts[..., 1], counts[..., 0] / counts[..., 1]
-            pick = rng.integers(0, len(members), size=(samples, len(members)))
-            redrawn = rng.binomial(episodes[pick].astype(np.int64), rates[pick]) / episodes[pick]
-            draws[name, scenario] = redrawn.mean(axis=(1, 2))  # [samples]
-            per_seed = rates.mean(axis=1)
+            draws[name, scenario] = bootstrap_seed_means(counts, samples, rng)
+            per_seed = (counts[..., 0] / counts[..., 1]).mean(axis=1)
             record = {
                 "recipe": name,
                 "scenario": scenario,
