@@ -50,15 +50,17 @@ suite:
   recipes: {}               # recipe -> its seeds: +suite.recipes.pool=[a.pt,b.pt,c.pt] (seeds resampled)
   from_results: []          # saved robust.json files: score their cells instead of running any
   sets:
-    # (a) co-trained adversaries of each shipped policy, at the paper's literal tau = 1 (1.5 m/s)
-    - {name: cotrained_discrete, kind: co-trained, adversary_policy: navrl_discrete}
-    - {name: cotrained_linear, kind: co-trained, adversary_policy: navrl_linear}
-    - {name: cotrained_sigmoid, kind: co-trained, adversary_policy: navrl_sigmoid}
-    - {name: cotrained_robust, kind: co-trained, adversary_policy: navrl_robust}
+    # (a) co-trained adversaries of the policies shipped in December 2026, at the paper's literal
+    # tau = 1 (1.5 m/s). Pinned copies (navrl/pretrained/suite/): re-shipping navrl_discrete & co.
+    # does not change the suite.
+    - {name: cotrained_discrete, kind: co-trained, adversary_policy: suite/cotrained_discrete}
+    - {name: cotrained_linear, kind: co-trained, adversary_policy: suite/cotrained_linear}
+    - {name: cotrained_sigmoid, kind: co-trained, adversary_policy: suite/cotrained_sigmoid}
+    - {name: cotrained_robust, kind: co-trained, adversary_policy: suite/cotrained_robust}
     # (b) the authors' test adversaries: 1 m/s, perception sigma 1.0 / 0.5 / 0.8 m (rho^2 = 1/sigma^2)
     - name: authors_test
       kind: authors
-      adversary_policy: navrl_discrete
+      adversary_policy: suite/cotrained_discrete
       max_speed: 1.0
       rho2: {chasing: 1.0, blocking: 4.0, crossing: 1.5625, "*": 1.0}
     # (c) scripted adversaries with exact positions (navrl/game/scripted.py)

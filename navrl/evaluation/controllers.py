@@ -52,7 +52,9 @@ def check_policy(name: str, what: str) -> None:
         if not Path(name).is_file():
             raise ConfigError(f"{what} {name!r}: no such file")
         return
-    if name not in _shipped():
+    from navrl.training.pretrained import pretrained_path
+
+    if pretrained_path(name) is None:
         raise ConfigError(
             f"{what} {name!r}: navrl/pretrained/{name}.pt is not shipped; shipped policies:"
             f" {_shipped()}. Train and ship one (navrl.training.pretrained.ship) or give a path/to/policy.pt"

@@ -70,10 +70,10 @@ def _fingerprint(name: str) -> str:
     path = Path(name)
     if name.endswith(".pt") and path.is_file():
         return f"file:{hashlib.sha256(path.read_bytes()).hexdigest()[:16]}"
-    from navrl.training.pretrained import available
+    from navrl.training.pretrained import pretrained_path
 
-    shipped = Path(__file__).resolve().parents[1] / "pretrained" / f"{name}.pt"
-    if name in available() and shipped.is_file():
+    shipped = pretrained_path(name)
+    if shipped is not None:
         return f"file:{hashlib.sha256(shipped.read_bytes()).hexdigest()[:16]}"
     return name
 

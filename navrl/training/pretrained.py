@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 from pathlib import Path
 
 import torch
@@ -54,6 +55,41 @@ def available() -> list[str]:
     return sorted(p.stem for p in PRETRAINED_DIR.glob("*.pt"))
 
 
+def pretrained_path(name: str) -> Path | None:
+    """The file of a shipped name: ``navrl_discrete`` -> ``navrl/pretrained/navrl_discrete.pt``,
+    ``suite/cotrained_discrete`` -> ``navrl/pretrained/suite/cotrained_discrete.pt``; None where no
+    such file is shipped (or the name is a path, absolute or leaving the folder)."""
+    parts = Path(name).parts
+    if not parts or name.endswith(".pt") or Path(name).is_absolute() or ".." in parts:
+        return None
+    path = PRETRAINED_DIR.joinpath(*parts[:-1], f"{parts[-1]}.pt")
+    return path if path.is_file() else None
+
+
+def write_adversaries_only(source: str | Path, dest: str | Path) -> Path:
+    """Writes the adversary actor of a policy (a shipped name or a ``.pt`` path) with its config to
+    ``dest``: what an adversary set needs, a tenth of the file (no navigator actor). Loading it
+    gives the same adversary weights bit for bit."""
+    from navrl.training.checkpoint import save_checkpoint
+
+    path = pretrained_path(str(source)) or Path(source)
+    payload = load_checkpoint(path)
+    if "adversary_actor" not in payload.get("modules", {}):
+        raise CheckpointError(f"{str(source)!r} has no adversary actor to keep")
+    dest = Path(dest)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    save_checkpoint(
+        dest,
+        {
+            "config": payload["config"],
+            "modules": {"adversary_actor": payload["modules"]["adversary_actor"]},
+            "adversaries_only": True,
+            "source_sha256": hashlib.sha256(path.read_bytes()).hexdigest(),
+        },
+    )
+    return dest
+
+
 def load_policy(name_or_path: str | Path) -> tuple[dict[str, torch.nn.Module], TrainConfig]:
     """Actors of a shipped name (``navrl_discrete``) or a ``policy.pt`` path, and their config.
 
@@ -63,9 +99,10 @@ def load_policy(name_or_path: str | Path) -> tuple[dict[str, torch.nn.Module], T
     """
     path = Path(name_or_path)
     if not path.suffix:
-        path = PRETRAINED_DIR / f"{name_or_path}.pt"
-        if not path.is_file():
+        shipped = pretrained_path(str(name_or_path))
+        if shipped is None:
             raise CheckpointError(f"no shipped policy {str(name_or_path)!r}; available: {available()}")
+        path = shipped
     payload = load_checkpoint(path)
     cfg = validate_train(
         OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(TrainConfig), payload["config"]))
@@ -73,7 +110,7 @@ def load_policy(name_or_path: str | Path) -> tuple[dict[str, torch.nn.Module], T
     probe = NavigationGame(dataclasses.replace(cfg.game(), num_envs=1))
     obs, act = probe.full_observation_spec, probe.full_action_spec
     actors: dict[str, torch.nn.Module] = {}
-    if not payload.get("frozen_navigator", False):
+    if not (payload.get("frozen_navigator", False) or payload.get("adversaries_only", False)):
         actors["navigator_actor"] = make_navigator_actor(obs, act, cfg.model)
     if probe.n_adversaries:
         actors["adversary_actor"] = make_adversary_actor(obs, act, cfg.model, len(PARADIGMS))

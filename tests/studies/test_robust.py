@@ -233,3 +233,43 @@ def test_cell_keys_ignore_result_neutral_switches_and_see_the_rest():
     # A process setting (navrl/runtime.py) changes speed, not readings: cached cells stay valid.
     untuned = dataclasses.replace(study, env=dataclasses.replace(study.env, tune_allocator=False))
     assert cell_key(untuned, "chasing", "straight") == cell_key(study, "chasing", "straight")
+
+
+def test_the_suite_pins_its_learned_adversaries():
+    """Re-shipping navrl_discrete & co. must not change the suite: every learned adversary set names
+    an adversaries-only copy under navrl/pretrained/suite/ (scripted drivers need no file)."""
+    from navrl.config.eval_schema import SCRIPTED_ADVERSARIES
+    from navrl.training.pretrained import PRETRAINED_DIR, load_policy, pretrained_path
+
+    study = load("study.yaml", ["kind=robust"])
+    learned = [s for s in study.suite.sets if s.adversary_policy not in SCRIPTED_ADVERSARIES]
+    assert {s.kind for s in learned} == {"co-trained", "authors"}
+    for adversaries in learned:
+        path = pretrained_path(adversaries.adversary_policy)
+        assert path is not None and path.parent == PRETRAINED_DIR / "suite", adversaries
+        actors, _ = load_policy(adversaries.adversary_policy)
+        assert set(actors) == {"adversary_actor"}
+
+
+def test_adversaries_only_copy_keeps_the_weights_and_drops_the_navigator(tmp_path):
+    import torch
+
+    from navrl.evaluation.controllers import check_adversary, check_controller
+    from navrl.training.pretrained import load_policy, pretrained_path, write_adversaries_only
+
+    full = save_tiny_policy(tmp_path / "full.pt")
+    copy = write_adversaries_only(full, tmp_path / "suite" / "adv.pt")
+    assert copy.stat().st_size < full.stat().st_size
+    (original, _), (kept, _) = load_policy(full), load_policy(copy)
+    assert set(kept) == {"adversary_actor"}
+    expected = original["adversary_actor"].state_dict()
+    assert all(torch.equal(v, expected[k]) for k, v in kept["adversary_actor"].state_dict().items())
+    check_adversary(str(copy))
+    with pytest.raises(ConfigError, match="no navigator actor"):
+        check_controller(str(copy))
+    # Names resolve inside navrl/pretrained only.
+    assert pretrained_path("suite/cotrained_discrete") is not None
+    assert pretrained_path("../pretrained/navrl_discrete") is None and pretrained_path("/etc/passwd") is None
+    assert pretrained_path("suite/no_such_set") is None
+    with pytest.raises(ConfigError, match="is not shipped"):
+        check_adversary("suite/no_such_set")
