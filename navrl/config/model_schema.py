@@ -47,6 +47,11 @@ class ModelConfig:
     # state (each adversary's position and velocity in the protagonist's frame, tau, paradigm and
     # opponent kind) in adversarial games. The actor, the part that is deployed, is unchanged.
     privileged_critic: bool = False
+    # Run the conv trunks' Conv1d layers as unit-height channels-last conv2d on CPU: the same
+    # weights and state dict, equal up to float rounding; oneDNN's NHWC kernels run Fig. 2's thin
+    # convs faster (trunk fwd + bwd at batch 1024, 2 threads: 99 vs 120 ms; the robust_long
+    # recipe's whole PPO update 4.33 vs 4.52 s, interleaved A/B). false: nn.Conv1d.
+    conv_channels_last: bool = True
 
 
 def validate_model(cfg: ModelConfig, prefix: str = "model") -> ModelConfig:
@@ -78,6 +83,8 @@ def validate_model(cfg: ModelConfig, prefix: str = "model") -> ModelConfig:
         or not -10.0 <= log_std <= 5.0
     ):
         fail(f"{prefix}.init_log_std", log_std, "a number in [-10.0, 5.0]")
+    if not isinstance(cfg.conv_channels_last, bool):
+        fail(f"{prefix}.conv_channels_last", cfg.conv_channels_last, "true or false")
     if cfg.precision not in PRECISIONS:
         fail(f"{prefix}.precision", cfg.precision, f"one of {list(PRECISIONS)}")
     if cfg.adversary_network not in ADVERSARY_NETWORKS:

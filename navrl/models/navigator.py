@@ -8,6 +8,7 @@ authors do (``r / max_range - 0.5``, so readings lie in [-0.5, 0.5]).
 from __future__ import annotations
 
 import torch
+import torch.nn.functional as F
 from torch import Tensor, nn
 
 from navrl.config.model_schema import ModelConfig, validate_model
@@ -34,13 +35,33 @@ def fig2_conv_lengths(length: int, cfg: ModelConfig, what: str, hint: str) -> in
     return l2
 
 
+class ChannelsLastConv1d(nn.Conv1d):
+    """An ``nn.Conv1d`` (same parameters, state dict and result up to float rounding) computed on
+    CPU as a unit-height conv2d in channels-last layout: [B, C_in, L] -> [B, C_out, L_out].
+
+    oneDNN's NHWC kernels are faster than its Conv1d path for these few-channel convs (fwd + bwd
+    of the Fig. 2 trunk at batch 1024 on 2 cores: 99 vs 120 ms median). The output is a channels-last
+    view; elementwise ops keep that layout, the next conv reads it without a copy.
+    """
+
+    def forward(self, x: Tensor) -> Tensor:
+        if x.device.type != "cpu" or self.padding_mode != "zeros" or isinstance(self.padding, str):
+            return super().forward(x)
+        x4 = x.unsqueeze(-2).contiguous(memory_format=torch.channels_last)
+        w4 = self.weight.unsqueeze(-2).contiguous(memory_format=torch.channels_last)
+        stride, padding, dilation = self.stride[0], self.padding[0], self.dilation[0]
+        y = F.conv2d(x4, w4, self.bias, (1, stride), (0, padding), (1, dilation), self.groups)
+        return y.squeeze(-2)
+
+
 def fig2_convs(in_channels: int, cfg: ModelConfig) -> list[nn.Module]:
     """Fig. 2's conv pair: Conv1d(in->C) -> ReLU -> Conv1d(C->C) -> ReLU -> Flatten (``model.conv*``)."""
     c = cfg.conv_channels
+    conv = ChannelsLastConv1d if cfg.conv_channels_last else nn.Conv1d
     return [
-        nn.Conv1d(in_channels, c, cfg.conv1_kernel, cfg.conv1_stride, cfg.conv1_padding),
+        conv(in_channels, c, cfg.conv1_kernel, cfg.conv1_stride, cfg.conv1_padding),
         nn.ReLU(),
-        nn.Conv1d(c, c, cfg.conv2_kernel, cfg.conv2_stride, cfg.conv2_padding),
+        conv(c, c, cfg.conv2_kernel, cfg.conv2_stride, cfg.conv2_padding),
         nn.ReLU(),
         nn.Flatten(),
     ]

@@ -38,6 +38,7 @@ def test_error_message_format():
         ("adversary_layers", 0, "an integer >= 1"),
         ("conv1_padding", -1, "an integer >= 0"),
         ("init_log_std", math.nan, "a number in [-10.0, 5.0]"),
+        ("conv_channels_last", "yes", "true or false"),
         ("init_log_std", 7.0, "a number in [-10.0, 5.0]"),
         ("adversary_network", "gru", "one of ['mlp', 'conv']"),
     ],

@@ -182,3 +182,36 @@ def test_privileged_critic_reads_the_state_and_the_actor_does_not():
     )
     expected = [2.0, 0.0, -1.0, 0.0, 1.0] + [0.0] * 5 + [0.5] + [0, 1, 0] + [0, 0, 1, 0]
     assert torch.allclose(f, torch.tensor([expected]), atol=1e-5)
+
+
+@pytest.mark.parametrize(
+    ("cin", "cout", "kernel", "stride", "padding", "length"),
+    [(3, 32, 5, 2, 1, 360), (32, 32, 3, 2, 1, 179), (4, 8, 3, 1, 0, 17), (2, 5, 7, 3, 3, 40)],
+)
+def test_channels_last_conv_equals_conv1d(cin, cout, kernel, stride, padding, length):
+    """Same state dict, same output and gradients (to float rounding) as nn.Conv1d."""
+    from navrl.models.navigator import ChannelsLastConv1d
+
+    torch.manual_seed(0)
+    native = torch.nn.Conv1d(cin, cout, kernel, stride, padding).double()
+    fast = ChannelsLastConv1d(cin, cout, kernel, stride, padding).double()
+    fast.load_state_dict(native.state_dict())
+    x = torch.randn(6, cin, length, dtype=torch.float64, requires_grad=True)
+    y_native, y_fast = native(x), fast(x)
+    assert y_fast.shape == y_native.shape
+    torch.testing.assert_close(y_fast, y_native)
+    g = torch.randn_like(y_native)
+    grads_native = torch.autograd.grad(y_native, (x, native.weight, native.bias), g)
+    grads_fast = torch.autograd.grad(y_fast, (x, fast.weight, fast.bias), g)
+    for a, b in zip(grads_fast, grads_native, strict=True):
+        torch.testing.assert_close(a, b)
+
+
+def test_conv_layout_switch_keeps_the_state_dict():
+    """model.conv_channels_last=false builds nn.Conv1d; both load each other's weights and agree."""
+    lidar, goal, vel = _inputs(64)
+    fast = LidarEncoder(3, 360, MAX_RANGE, cfg=ModelConfig(conv_channels_last=True))
+    native = LidarEncoder(3, 360, MAX_RANGE, cfg=ModelConfig(conv_channels_last=False))
+    assert type(native.conv[0]) is torch.nn.Conv1d and type(fast.conv[0]) is not torch.nn.Conv1d
+    native.load_state_dict(fast.state_dict())
+    torch.testing.assert_close(fast(lidar, goal, vel), native(lidar, goal, vel), rtol=1e-5, atol=1e-6)
