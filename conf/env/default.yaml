@@ -33,6 +33,7 @@ lidar:
   cull_compiled_min_pairs: 20480  # compiled steps cull from this many (sensor, box) pairs; dense below (faster there)
   cull_eager_min_pairs: 384       # the same for eager scans (resets, env.compile=false)
   cull_compiled_rays: true        # the cull's slab tests as torch.compile kernels (same readings)
+  cull_compiled_rays_min_pairs: 2048  # ... from this many (sensor, box) pairs a scan (compiling costs ~3 s)
 aggressiveness:    # [value at tau=0, value at tau=1], linear in between
   max_speed: [0.0, 1.5]
   side: [0.1, 0.4]

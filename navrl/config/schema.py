@@ -106,6 +106,10 @@ class LidarConfig:
     ``cull_compiled_rays``: the cull's slab tests run as ``torch.compile`` kernels (compiled once
     per process, a few seconds; the same readings; eager where no toolchain is found): swap6, 1024
     envs, one thread, 2.8 vs 12.5 ms of a 29.6 ms scan. The thresholds above were measured without it.
+    ``cull_compiled_rays_min_pairs``: compiled slab tests only in scans of at least this many
+    (sensor, box) pairs: the compilation (~3 s a process) pays back only over thousands of scans
+    at 2 048 pairs (the mixed game at 1024 envs, 3 072 pairs, eager step: 24.0 vs 26.3 ms), so
+    small batches (tests, short scripts) never compile.
     """
 
     n_beams: int = 360
@@ -117,13 +121,20 @@ class LidarConfig:
     cull_compiled_min_pairs: int = 20480
     cull_eager_min_pairs: int = 384
     cull_compiled_rays: bool = True
+    cull_compiled_rays_min_pairs: int = 2048
 
 
 # LidarConfig fields that model the sensor's imperfections, not the layout a policy reads.
 LIDAR_NOISE_KEYS = ("noise_std", "dropout")
 # LidarConfig fields that choose between ray casters with bit-identical readings
 # (tests/sim/test_lidar_cull.py): neither what a policy reads nor what a result depends on.
-LIDAR_RESULT_NEUTRAL_KEYS = ("cull", "cull_compiled_min_pairs", "cull_eager_min_pairs", "cull_compiled_rays")
+LIDAR_RESULT_NEUTRAL_KEYS = (
+    "cull",
+    "cull_compiled_min_pairs",
+    "cull_eager_min_pairs",
+    "cull_compiled_rays",
+    "cull_compiled_rays_min_pairs",
+)
 # EnvConfig fields that are process settings (navrl/runtime.py): they change speed, not readings.
 ENV_RESULT_NEUTRAL_KEYS = ("tune_allocator",)
 
@@ -339,7 +350,7 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
     for key in ("cull", "cull_compiled_rays"):
         if not isinstance(getattr(cfg.lidar, key), bool):
             fail(f"{prefix}.lidar.{key}", getattr(cfg.lidar, key), "true or false")
-    for key in ("cull_compiled_min_pairs", "cull_eager_min_pairs"):
+    for key in ("cull_compiled_min_pairs", "cull_eager_min_pairs", "cull_compiled_rays_min_pairs"):
         value = getattr(cfg.lidar, key)
         if not is_int(value) or value < 0:
             fail(f"{prefix}.lidar.{key}", value, "an integer >= 0")

@@ -159,6 +159,7 @@ class NavigationGame(EnvBase):
             # Without a toolchain the slab tests run eagerly: the same readings, slower.
             cull_compiled_rays=ec.lidar.cull_compiled_rays
             and compile_blocker(torch.device(device).type) is None,
+            cull_compiled_rays_min_pairs=ec.lidar.cull_compiled_rays_min_pairs,
         )
         self.dynamics = GameDynamics(ec, self.world, self.n_navigators, self.n_adversaries)
         # The whole step (physics, LIDAR, rewards) compiles into a few fused kernels. Shapes are

@@ -34,7 +34,8 @@ class World:
     (sensor, box) pairs (batch x K x boxes each sensor sees) uses the dense test, and an eager one
     with fewer than ``cull_eager_min_pairs`` (where the cull's fixed cost of a few dozen small ops
     exceeds what it saves). ``cull_compiled_rays``: the cull's slab tests run as compiled kernels
-    (same readings; the caller checks that torch.compile can build here).
+    (same readings; the caller checks that torch.compile can build here) in scans of at least
+    ``cull_compiled_rays_min_pairs`` pairs.
     """
 
     def __init__(
@@ -50,10 +51,12 @@ class World:
         cull_compiled_min_pairs: int = 0,
         cull_eager_min_pairs: int = 0,
         cull_compiled_rays: bool = False,
+        cull_compiled_rays_min_pairs: int = 0,
     ) -> None:
         self.arena = arena
         self.cull = bool(cull)
         self.cull_compiled_rays = bool(cull_compiled_rays)
+        self.cull_compiled_rays_min_pairs = int(cull_compiled_rays_min_pairs)
         self.cull_compiled_min_pairs = int(cull_compiled_min_pairs)
         self.cull_eager_min_pairs = int(cull_eager_min_pairs)
         self.max_range = float(max_range)
@@ -122,12 +125,14 @@ class World:
             if visible is not None:
                 visible = torch.cat((visible, visible.new_ones(shape)), -1)
         noisy = self.noisy
-        cull = self.cull
+        cull, compiled_rays = self.cull, False
         if cull:  # shapes are static under compile, so is this choice
+            pairs = math.prod(center.shape[:-1])
             least = (
                 self.cull_compiled_min_pairs if torch.compiler.is_compiling() else self.cull_eager_min_pairs
             )
-            cull = math.prod(center.shape[:-1]) >= least
+            cull = pairs >= least
+            compiled_rays = self.cull_compiled_rays and pairs >= self.cull_compiled_rays_min_pairs
         ranges = lidar_scan(
             pose[..., :n_sensors, :],
             center,
@@ -139,7 +144,7 @@ class World:
             math.inf if noisy else self.max_range,  # noise goes on before the clip
             visible,
             cull,
-            self.cull_compiled_rays,
+            compiled_rays,
         )
         if not noisy:
             return ranges

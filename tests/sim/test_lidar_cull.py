@@ -186,3 +186,35 @@ def test_a_scan_culls_only_from_its_min_pairs(monkeypatch, rows, culled):
         validate_env(EnvConfig(lidar=LidarConfig(cull_compiled_min_pairs=-1)))
     with pytest.raises(ConfigError, match=r"env.lidar.cull_eager_min_pairs=1.5: allowed an integer >= 0"):
         validate_env(EnvConfig(lidar=LidarConfig(cull_eager_min_pairs=1.5)))
+
+
+@pytest.mark.parametrize(("rows", "compiled"), [(1, False), (4, False), (8, True)])
+def test_compiled_rays_only_from_their_min_pairs(monkeypatch, rows, compiled):
+    """Compiling the slab tests costs seconds per process: a scan uses them only from
+    ``cull_compiled_rays_min_pairs`` (sensor, box) pairs, so that small batches never compile."""
+    import navrl.sim.world as world_module
+
+    seen = []
+
+    def spy(*args):
+        seen.append((args[9], args[10]))  # lidar_scan's `cull`, `compiled`
+        return lidar_scan(*args[:10])  # eager rays: the same readings, no compilation here
+
+    monkeypatch.setattr(world_module, "lidar_scan", spy)
+    world = World(
+        Arena(10.0, Obstacles.empty()),
+        360,
+        3.5,
+        cull=True,
+        cull_eager_min_pairs=6,
+        cull_compiled_rays=True,
+        cull_compiled_rays_min_pairs=48,
+    )
+    pose = torch.zeros(rows, 4, 3)
+    pose[..., 0] = torch.arange(4.0) * 1.5  # rows x 6 pairs
+    world.scan(pose, torch.full((rows, 4), 0.2), 2)
+    assert seen == [(True, compiled)]
+    assert make_env("swap6", num_envs=2).world.cull_compiled_rays_min_pairs == 2048
+    bad = r"env.lidar.cull_compiled_rays_min_pairs=-2: allowed an integer >= 0"
+    with pytest.raises(ConfigError, match=bad):
+        validate_env(EnvConfig(lidar=LidarConfig(cull_compiled_rays_min_pairs=-2)))
