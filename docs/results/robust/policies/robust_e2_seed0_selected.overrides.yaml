@@ -1,0 +1,5 @@
+- seed=0
+- name=e2_s0
+- experiment=robust_long
+- schedule=sigmoid
+- algo.epochs=2
