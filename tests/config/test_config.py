@@ -120,3 +120,15 @@ def test_shipped_robust_long_is_what_its_documented_command_composes():
     assert composed.env.opponents.pool_fraction == 0.2 and composed.scene_rows.envs == 8
     assert "walker" in composed.env.opponents.strategies
     assert dataclasses.replace(shipped, name=composed.name, resume=composed.resume) == composed
+
+
+def test_robust_fast_is_robust_long_with_two_epochs():
+    """experiment=robust_fast (the re-ship recipe) differs from robust_long only in algo.epochs."""
+    import dataclasses
+
+    from navrl.config import to_train_config
+
+    fast = to_train_config(load("train.yaml", ["experiment=robust_fast", "schedule=linear", "seed=1"]))
+    long = to_train_config(load("train.yaml", ["experiment=robust_long", "schedule=linear", "seed=1"]))
+    assert (fast.algo.epochs, long.algo.epochs) == (2, 3)
+    assert dataclasses.replace(fast, name=long.name, algo=long.algo) == long
