@@ -1,10 +1,11 @@
 # @package _global_
 # experiment=robust_long with the authors' 2 PPO epochs per iteration instead of 3 (ppo_paper's
-# epochs; the rest of ppo_tuned unchanged): the update is ~70% of the long recipe's iteration, so
-# this is the recipe inside an hour on 2 quiet cores (~54 min, validations included, against
-# ~75 min). The recipe for re-shipping navrl_discrete / navrl_linear / navrl_sigmoid
-# (`navrl-train experiment=robust_fast schedule=<rule> seed=<s>`). Session 13, seed 0 (sigmoid):
-# suite 43% [42, 44] (robust_long's seeds 43.0-43.8%), swap6 96.1%, circle 99.3%.
+# epochs; the rest of ppo_tuned unchanged). The update is ~65% of the long recipe's iteration, so
+# this runs in ~47 min on 2 quiet cores (session 13, seed 1: medians collect 1.34 / GAE 0.17 /
+# update 2.57 s an iteration, plus ~6 min of validations) against robust_long's ~60. It costs
+# robustness: seeds 0 / 1 (sigmoid) score 42.7 / 40.2% on the suite, 2.0 points [-3.9, -0.2] below
+# robust_long's seeds (seed-level bootstrap, docs/results/robust/recipes_fast/), and seed 1's
+# circle falls to 85.7% (13.7% collisions). Kept as the measured fast variant, not the recipe.
 defaults:
   - robust_long
   - _self_

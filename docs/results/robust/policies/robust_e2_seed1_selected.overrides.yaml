@@ -1,0 +1,5 @@
+- seed=1
+- name=e2_s1
+- experiment=robust_long
+- schedule=sigmoid
+- algo.epochs=2

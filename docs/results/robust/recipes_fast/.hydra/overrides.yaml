@@ -1,0 +1,6 @@
+- kind=robust
+- controllers=[pool_s0_selected,robust_pool_seed1_selected,robust_pool_seed2_selected,e2_seed0_selected,e2_seed1_selected]
+- suite.from_results=[docs/results/robust/pool_seed0/robust.json,docs/results/robust/pool_seed1/robust.json,docs/results/robust/pool_seed2/robust.json,docs/results/robust/e2_seed0/robust.json,docs/results/robust/e2_seed1/robust.json]
+- +suite.recipes.robust_long=[pool_s0_selected,robust_pool_seed1_selected,robust_pool_seed2_selected]
+- +suite.recipes.robust_fast=[e2_seed0_selected,e2_seed1_selected]
+- figures=false
