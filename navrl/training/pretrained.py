@@ -83,7 +83,6 @@ def write_adversaries_only(source: str | Path, dest: str | Path) -> Path:
         {
             "config": payload["config"],
             "modules": {"adversary_actor": payload["modules"]["adversary_actor"]},
-            "adversaries_only": True,
             "source_sha256": hashlib.sha256(path.read_bytes()).hexdigest(),
         },
     )
@@ -94,8 +93,8 @@ def load_policy(name_or_path: str | Path) -> tuple[dict[str, torch.nn.Module], T
     """Actors of a shipped name (``navrl_discrete``) or a ``policy.pt`` path, and their config.
 
     Returns ``({"navigator_actor": ..., "adversary_actor": ...}, config)``; adversaries are absent
-    for multi-robot policies, the navigator for best-response adversaries (trained against a frozen
-    navigator: ``frozen_navigator`` in the file).
+    for multi-robot policies, the navigator for files that hold none (best-response adversaries,
+    trained against a frozen navigator, and adversaries-only copies: navrl/pretrained/suite/).
     """
     path = Path(name_or_path)
     if not path.suffix:
@@ -110,7 +109,9 @@ def load_policy(name_or_path: str | Path) -> tuple[dict[str, torch.nn.Module], T
     probe = NavigationGame(dataclasses.replace(cfg.game(), num_envs=1))
     obs, act = probe.full_observation_spec, probe.full_action_spec
     actors: dict[str, torch.nn.Module] = {}
-    if not (payload.get("frozen_navigator", False) or payload.get("adversaries_only", False)):
+    # A file's actors are those it holds: best-response adversaries (``frozen_navigator``) and the
+    # suite's adversaries-only copies have no navigator.
+    if "navigator_actor" in payload["modules"]:
         actors["navigator_actor"] = make_navigator_actor(obs, act, cfg.model)
     if probe.n_adversaries:
         actors["adversary_actor"] = make_adversary_actor(obs, act, cfg.model, len(PARADIGMS))

@@ -123,7 +123,7 @@ def test_shipped_robust_long_is_what_its_documented_command_composes():
 
 
 def test_robust_fast_is_robust_long_with_two_epochs():
-    """experiment=robust_fast (the re-ship recipe) differs from robust_long only in algo.epochs."""
+    """experiment=robust_fast (the measured fast variant) differs from robust_long only in algo.epochs."""
     import dataclasses
 
     from navrl.config import to_train_config

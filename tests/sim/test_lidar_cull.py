@@ -153,35 +153,37 @@ def test_env_cull_key_selects_the_ray_caster_and_is_validated():
         validate_env(EnvConfig(lidar=LidarConfig(cull=1)))
 
 
-@pytest.mark.parametrize(("rows", "culled"), [(1, (False, False)), (4, (True, False)), (8, (True, True))])
-def test_a_scan_culls_only_from_its_min_pairs(monkeypatch, rows, culled):
-    """Inside a compiled step the dense test fuses and the culled one runs eagerly, so the world
-    culls there only from ``cull_compiled_min_pairs`` (sensor, box) pairs, and eagerly from
-    ``cull_eager_min_pairs``."""
+def _scan_choices(monkeypatch, rows: int, compiling: tuple[bool, ...], **world_kw) -> list[tuple[bool, bool]]:
+    """Scans rows of 2 sensors each seeing 3 other boxes (rows x 6 pairs), once per ``compiling``
+    flag (torch.compiler.is_compiling patched), and returns lidar_scan's (cull, compiled) each time."""
     import navrl.sim.world as world_module
 
     seen = []
 
     def spy(*args):
-        seen.append(args[9])  # lidar_scan's `cull`
-        return lidar_scan(*args)
+        seen.append((args[9], args[10]))  # lidar_scan's `cull`, `compiled`
+        return lidar_scan(*args[:10])  # eager rays: the same readings, no compilation here
 
     monkeypatch.setattr(world_module, "lidar_scan", spy)
-    world = World(
-        Arena(10.0, Obstacles.empty()),
-        360,
-        3.5,
-        cull=True,
-        cull_compiled_min_pairs=48,
-        cull_eager_min_pairs=12,
-    )
+    world = World(Arena(10.0, Obstacles.empty()), 360, 3.5, cull=True, **world_kw)
     pose = torch.zeros(rows, 4, 3)
-    pose[..., 0] = torch.arange(4.0) * 1.5  # 2 sensors, each seeing 3 other boxes: rows x 6 pairs
+    pose[..., 0] = torch.arange(4.0) * 1.5
     half = torch.full((rows, 4), 0.2)
-    world.scan(pose, half, 2)
-    monkeypatch.setattr(torch.compiler, "is_compiling", lambda: True)
-    world.scan(pose, half, 2)
-    assert tuple(seen) == culled
+    for flag in compiling:
+        monkeypatch.setattr(torch.compiler, "is_compiling", lambda flag=flag: flag)
+        world.scan(pose, half, 2)
+    return seen
+
+
+@pytest.mark.parametrize(("rows", "culled"), [(1, (False, False)), (4, (True, False)), (8, (True, True))])
+def test_a_scan_culls_only_from_its_min_pairs(monkeypatch, rows, culled):
+    """Inside a compiled step the dense test fuses and the culled one runs eagerly, so the world
+    culls there only from ``cull_compiled_min_pairs`` (sensor, box) pairs, and eagerly from
+    ``cull_eager_min_pairs``."""
+    choices = _scan_choices(
+        monkeypatch, rows, (False, True), cull_compiled_min_pairs=48, cull_eager_min_pairs=12
+    )
+    assert tuple(cull for cull, _ in choices) == culled
     with pytest.raises(ConfigError, match=r"env.lidar.cull_compiled_min_pairs=-1: allowed an integer >= 0"):
         validate_env(EnvConfig(lidar=LidarConfig(cull_compiled_min_pairs=-1)))
     with pytest.raises(ConfigError, match=r"env.lidar.cull_eager_min_pairs=1.5: allowed an integer >= 0"):
@@ -192,28 +194,15 @@ def test_a_scan_culls_only_from_its_min_pairs(monkeypatch, rows, culled):
 def test_compiled_rays_only_from_their_min_pairs(monkeypatch, rows, compiled):
     """Compiling the slab tests costs seconds per process: a scan uses them only from
     ``cull_compiled_rays_min_pairs`` (sensor, box) pairs, so that small batches never compile."""
-    import navrl.sim.world as world_module
-
-    seen = []
-
-    def spy(*args):
-        seen.append((args[9], args[10]))  # lidar_scan's `cull`, `compiled`
-        return lidar_scan(*args[:10])  # eager rays: the same readings, no compilation here
-
-    monkeypatch.setattr(world_module, "lidar_scan", spy)
-    world = World(
-        Arena(10.0, Obstacles.empty()),
-        360,
-        3.5,
-        cull=True,
+    choices = _scan_choices(
+        monkeypatch,
+        rows,
+        (False,),
         cull_eager_min_pairs=6,
         cull_compiled_rays=True,
         cull_compiled_rays_min_pairs=48,
     )
-    pose = torch.zeros(rows, 4, 3)
-    pose[..., 0] = torch.arange(4.0) * 1.5  # rows x 6 pairs
-    world.scan(pose, torch.full((rows, 4), 0.2), 2)
-    assert seen == [(True, compiled)]
+    assert choices == [(True, compiled)]
     assert make_env("swap6", num_envs=2).world.cull_compiled_rays_min_pairs == 2048
     bad = r"env.lidar.cull_compiled_rays_min_pairs=-2: allowed an integer >= 0"
     with pytest.raises(ConfigError, match=bad):
