@@ -119,10 +119,10 @@ def lidar_scan(
     slab tests as compiled kernels (same readings; needs a torch.compile toolchain).
     """
     if cull:
-        walls = _culled_walls(pose, beam_cos, beam_sin, arena_half, max_range)
+        scan = _culled_walls(pose, beam_cos, beam_sin, arena_half, max_range)
         if box_center.shape[-2] > 0:
-            walls = _culled_boxes(
-                walls,
+            _culled_boxes(
+                scan,
                 pose,
                 box_center,
                 box_angle,
@@ -133,7 +133,7 @@ def lidar_scan(
                 box_visible,
                 compiled,
             )
-        return walls.clamp_max(max_range)
+        return scan
     walls = arena_exit_distance(pose, beam_cos, beam_sin, arena_half)
     if box_center.shape[-2] > 0:
         origin, rel_cos, rel_sin = _box_frame(pose[..., None, :2], pose[..., None, 2], box_center, box_angle)
@@ -161,14 +161,15 @@ def _box_frame(xy: Tensor, theta: Tensor, center: Tensor, angle: Tensor) -> tupl
 def _culled_walls(
     pose: Tensor, beam_cos: Tensor, beam_sin: Tensor, arena_half: float, max_range: float
 ) -> Tensor:
-    """:func:`arena_exit_distance` ``[*B, K, R]`` for sensors within ``max_range`` of a wall, inf
-    for the others (their walls are out of range on every beam, so the clip reads the same)."""
+    """The walls' readings ``[*B, K, R]`` clipped to ``max_range`` (m): :func:`arena_exit_distance`
+    for sensors within ``max_range`` of a wall, ``max_range`` for the others (every wall lies beyond
+    it on every beam). The cull's boxes are min-ed into this buffer, so no clip follows."""
     gap = arena_half - pose[..., :2].abs().amax(-1)  # distance to the nearest wall line, m
     near = (gap <= max_range + _CULL_INFLATE).reshape(-1).nonzero().squeeze(-1)
     flat = pose.reshape(-1, 3)[near]
-    walls = pose.new_full((pose[..., 0].numel(), beam_cos.shape[0]), math.inf)
-    walls[near] = arena_exit_distance(flat, beam_cos, beam_sin, arena_half)
-    return walls.reshape(*pose.shape[:-1], beam_cos.shape[0])
+    scan = pose.new_full((pose[..., 0].numel(), beam_cos.shape[0]), max_range)
+    scan[near] = arena_exit_distance(flat, beam_cos, beam_sin, arena_half).clamp_max(max_range)
+    return scan.reshape(*pose.shape[:-1], beam_cos.shape[0])
 
 
 def cull_windows(n_beams: int) -> list[int]:
@@ -189,16 +190,24 @@ def beam_interval(
     heading), half ``[P, 2]`` (m). A sensor within ``_CULL_INFLATE`` of the box gets count ``R``.
     """
     h = half + _CULL_INFLATE
-    sign = origin.new_tensor([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
-    corner = sign * h[:, None, :] - origin[:, None, :]  # [P, 4, 2] corners seen from the sensor
-    bearing = torch.atan2(corner[..., 1], corner[..., 0])
-    centre = torch.atan2(-origin[:, 1], -origin[:, 0])
-    # From outside a convex box, it lies within less than pi of its centre's bearing: no wrap.
-    off = torch.remainder(bearing - centre[:, None] + math.pi, 2 * math.pi) - math.pi
+    # Which side of each slab the sensor lies on (-1, 0 within it, +1), and the two corners on the
+    # box's silhouette from there: the near face's ends when the sensor lies within one slab, the
+    # two corners off the diagonal when within neither (a sensor within both is near: all beams).
+    side = torch.where(origin > h, 1.0, torch.where(origin < -h, -1.0, 0.0))
+    sx, sy, hx, hy = side[:, 0], side[:, 1], h[:, 0], h[:, 1]
+    ax = torch.where(sx == 0, -hx, torch.where(sy == 0, sx * hx, -sx * hx)) - origin[:, 0]
+    ay = torch.where(sy == 0, -hy, sy * hy) - origin[:, 1]
+    bx = torch.where(sx == 0, hx, sx * hx) - origin[:, 0]
+    by = torch.where(sy == 0, hy, torch.where(sx == 0, sy * hy, -sy * hy)) - origin[:, 1]
+    # Signed angle from corner a to corner b as seen from the sensor (below pi from outside a convex
+    # box), and the bearing of the interval's first edge in the sensor's frame.
+    extent = torch.atan2(ax * by - ay * bx, ax * bx + ay * by)
+    ex, ey = torch.where(extent >= 0, ax, bx), torch.where(extent >= 0, ay, by)
+    c, s = rel_cos[:, 0], rel_sin[:, 0]
     per_rad = n_beams / (2 * math.pi)
-    # Beam r points at atan2(rel_sin, rel_cos) + 2 pi r / R in the box frame.
-    u_lo = (centre + off.amin(-1) - torch.atan2(rel_sin[:, 0], rel_cos[:, 0])) * per_rad
-    u_hi = u_lo + (off.amax(-1) - off.amin(-1)) * per_rad
+    # Beam r points at 2 pi r / R from the sensor's heading.
+    u_lo = torch.atan2(c * ey - s * ex, c * ex + s * ey) * per_rad
+    u_hi = u_lo + extent.abs() * per_rad
     first = torch.floor(u_lo).long() - _CULL_MARGIN
     count = torch.floor(u_hi).long() - first + 1 + _CULL_MARGIN
     near = (origin.abs() <= h).all(-1)
@@ -210,7 +219,7 @@ def beam_interval(
 # between compiled graphs rather than recompiling for every new count.
 @torch.compiler.disable
 def _culled_boxes(
-    walls: Tensor,
+    scan: Tensor,
     pose: Tensor,
     center: Tensor,
     angle: Tensor,
@@ -220,43 +229,42 @@ def _culled_boxes(
     max_range: float,
     visible: Tensor | None,
     compiled: bool = False,
-) -> Tensor:
-    """``walls [*B, K, R]`` min the boxes ``[*B, K, J, ...]`` of :func:`lidar_scan`, testing only
-    the beams in each in-range (sensor, box) pair's interval -> ``[*B, K, R]`` (m)."""
-    n_beams, n_boxes = walls.shape[-1], center.shape[-2]
-    pose, center, half = pose.reshape(-1, 3), center.reshape(-1, 2), half.reshape(-1, 2)
+) -> None:
+    """Mins the boxes ``[*B, K, J, ...]`` of :func:`lidar_scan` into ``scan [*B, K, R]`` (m, in
+    place, contiguous), testing only the beams in each in-range (sensor, box) pair's interval."""
+    n_beams, n_boxes = scan.shape[-1], center.shape[-2]
     # In range: some point of the (inflated) box lies within max_range of the sensor.
-    row = torch.arange(pose.shape[0], device=pose.device).repeat_interleave(n_boxes)
-    gap = pose[row, :2] - center
+    gap = pose[..., None, :2] - center
     reach = max_range + (half * half).sum(-1).sqrt() + _CULL_INFLATE
     keep = (gap * gap).sum(-1) <= reach * reach
     if visible is not None:
-        keep &= visible.reshape(-1)
-    pair = keep.nonzero().squeeze(-1)  # [P] flat (sensor, box) indices
-    row, half = row[pair], half[pair]
-    origin, rel_cos, rel_sin = _box_frame(pose[row, :2], pose[row, 2], center[pair], angle.reshape(-1)[pair])
+        keep &= visible
+    pair = keep.reshape(-1).nonzero().squeeze(-1)  # [P] flat (sensor, box) indices
+    if pair.numel() == 0:
+        return
+    row = pair // n_boxes  # the sensor of each pair
+    pose, half = pose.reshape(-1, 3)[row], half.reshape(-1, 2)[pair]
+    origin, rel_cos, rel_sin = _box_frame(
+        pose[:, :2], pose[:, 2], center.reshape(-1, 2)[pair], angle.reshape(-1)[pair]
+    )
     first, count = beam_interval(origin, rel_cos, rel_sin, half, n_beams)
-    scan = walls.reshape(-1).clone()
+    # Pairs sorted by window width (stable: ascending pair order within one), so that each window
+    # is a slice: one gather of every per-pair tensor instead of one per window.
+    widths = cull_windows(n_beams)
+    window = torch.bucketize(count, count.new_tensor(widths))
+    order = torch.argsort(window, stable=True)
+    sizes = torch.bincount(window, minlength=len(widths)).tolist()
+    per_pair = [t[order] for t in (origin, rel_cos, rel_sin, half, first, count)]
+    row = row[order] * n_beams
     hits = _compiled_window_hits() if compiled else window_hits
-    lower = 0
-    for width in cull_windows(n_beams):
-        sel = ((count > lower) & (count <= width)).nonzero().squeeze(-1)
-        lower = width
-        if sel.numel() == 0:
+    flat, start = scan.view(-1), 0
+    for width, size in zip(widths, sizes, strict=True):
+        if size == 0:
             continue
-        beam, dist = hits(
-            origin[sel],
-            rel_cos[sel],
-            rel_sin[sel],
-            half[sel],
-            first[sel],
-            count[sel],
-            beam_cos,
-            beam_sin,
-            width,
-        )
-        scan.scatter_reduce_(0, (row[sel, None] * n_beams + beam).reshape(-1), dist.reshape(-1), "amin")
-    return scan.reshape(walls.shape)
+        end = start + size
+        beam, dist = hits(*(t[start:end] for t in per_pair), beam_cos, beam_sin, width)
+        flat.scatter_reduce_(0, (row[start:end, None] + beam).reshape(-1), dist.reshape(-1), "amin")
+        start = end
 
 
 def window_hits(

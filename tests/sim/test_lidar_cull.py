@@ -13,7 +13,7 @@ from navrl.config import ConfigError, EnvConfig
 from navrl.config.schema import LidarConfig, validate_env
 from navrl.game.toolchain import compile_blocker
 from navrl.sim.layouts import Arena, Obstacles
-from navrl.sim.lidar import beam_angles, beam_interval, cull_windows, lidar_scan
+from navrl.sim.lidar import beam_angles, beam_interval, cull_windows, lidar_scan, ray_box_distance
 from navrl.sim.world import World
 from tests.conftest import make_env
 from tests.sim.test_properties import layouts
@@ -129,6 +129,25 @@ def test_beam_interval_covers_the_box_and_little_more():
         torch.tensor([[-0.105, 0.0]], dtype=F64), one, zero, torch.tensor([[0.1, 0.1]]), 360
     )
     assert count.item() == 360
+
+
+@pytest.mark.parametrize("dtype", [torch.float32, F64])
+def test_beam_interval_holds_every_beam_that_hits(dtype):
+    # 20k random (sensor, box) pairs from every side, near and far, any headings and aspect ratios:
+    # each beam the dense slab test finds a hit on lies inside the pair's interval.
+    gen = torch.Generator().manual_seed(11)
+    u = lambda *s: torch.rand(*s, generator=gen, dtype=F64)  # noqa: E731
+    n, beams = 20_000, 360
+    half = (u(n, 2) * 1.5 + 0.005).to(dtype)
+    origin = ((u(n, 2) * 2 - 1) * (half.to(F64) + u(n, 1) * 3.0)).to(dtype)
+    dtheta = (u(n, 1) * 2 - 1) * 4 * PI
+    rel_cos, rel_sin = torch.cos(dtheta).to(dtype), torch.sin(dtheta).to(dtype)
+    a = beam_angles(beams, dtype=dtype)
+    hit = torch.isfinite(ray_box_distance(origin, rel_cos, rel_sin, half, torch.cos(a), torch.sin(a)))
+    first, count = beam_interval(origin, rel_cos, rel_sin, half, beams)
+    offset = torch.remainder(torch.arange(beams) - first[:, None], beams)
+    assert not bool((hit & (offset >= count[:, None])).any())
+    assert bool(hit.any(-1).float().mean() > 0.9) and bool((count < beams).float().mean() > 0.5)
 
 
 def test_cull_windows_double_up_to_all_beams():
