@@ -11,7 +11,10 @@ controller_options: {}
 episodes: 200
 seed: 0
 time_limit: 60.0            # s simulated; swap6's straight-line lower bound is ~15 s
-adversary_policy: navrl_discrete   # shipped name, path/to/policy.pt, `still` or `straight` (a chaser)
+# Shipped name, path/to/policy.pt, `still` or `straight` (a chaser). Default: the adversaries shipped
+# with navrl_discrete in December 2026, pinned (navrl/pretrained/suite/), so that re-shipping
+# navrl_discrete changes no default evaluation (docs/results.md's tables were run against them).
+adversary_policy: suite/cotrained_discrete
 adversary_deterministic: false     # sampled adversary actions, as in training
 navigator_deterministic: true
 tau: 1.0

@@ -11,7 +11,7 @@ controllers: [navrl_sigmoid, cadrl, orca, straight]
 scenarios: [chasing]
 episodes: 200
 tau: 1.0                    # the other parameters stay at their tau=1 values while one is swept
-adversary_policy: navrl_discrete
+adversary_policy: suite/cotrained_discrete   # pinned, as navrl-eval's default (conf/eval.yaml)
 sweep:                      # parameter -> values (max_speed m/s, side m, rho2 1/m^2, tau)
   max_speed: [0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5]
   side: [0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4]

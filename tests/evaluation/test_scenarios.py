@@ -113,7 +113,7 @@ def test_unknown_scenario_controller_and_missing_checkpoints_fail_before_any_wor
     monkeypatch.setattr(pretrained, "PRETRAINED_DIR", tmp_path)  # an empty navrl/pretrained
     with pytest.raises(ConfigError, match=r"'navrl_discrete'.*not shipped; shipped policies: \[\]"):
         preflight(eval_config("controllers=[navrl_discrete]"))
-    with pytest.raises(ConfigError, match=r"adversary_policy 'navrl_discrete'.*not shipped"):
+    with pytest.raises(ConfigError, match=r"adversary_policy 'suite/cotrained_discrete'.*not shipped"):
         preflight(eval_config("scenarios=[chasing]"))
     preflight(eval_config("scenarios=[chasing]", "adversary_policy=still"))  # no checkpoint needed
     with pytest.raises(ConfigError, match="episodes"):
