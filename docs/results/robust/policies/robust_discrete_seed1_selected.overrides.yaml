@@ -1,0 +1,4 @@
+- seed=1
+- name=discrete_s1
+- experiment=robust_long
+- schedule=discrete
