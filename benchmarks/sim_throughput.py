@@ -18,14 +18,16 @@ it), so neighbours start S m apart at every N and a culled scan should cost the 
     python benchmarks/sim_throughput.py --crowd-only --crowd 6 12 24 --modes eager
     python benchmarks/sim_throughput.py --crowd-only --crowd-spacing 1.5 --modes eager
     python benchmarks/sim_throughput.py --vmas --batches 64 1024 --scenarios swap6 --crowd
+    python benchmarks/sim_throughput.py --vmas --vmas-batches 1024 --vmas-rounds 3 --batches 1024
     python benchmarks/sim_throughput.py --overrides env.lidar.cull_compiled_rays=false   # A/B a switch
 
 ``--vmas`` (needs ``pip install -e '.[bench]'``; never a runtime dependency) times VMAS's navigation
 scenario in the same run, with the swap's robots and beams (6 agents, 360 LIDAR rays), through
 torchrl's ``VmasEnv`` (``step_and_maybe_reset`` and ``rollout``, the same plumbing as navrl's), and
-prints navrl-swap6 / VMAS ratios for each batch size. Every cell also times ``env.rollout(N)`` with
-random actions (``--rollout-steps``), torchrl's generic loop, which pays the tensordict work navrl's
-collectors avoid.
+prints navrl-swap6 / VMAS ratios for each batch size; ``--vmas-rounds N`` adds N interleaved
+rounds of the two (the median ratio), for a host whose speed drifts between the grid and the VMAS
+cells. Every cell also times ``env.rollout(N)`` with random actions (``--rollout-steps``), torchrl's
+generic loop, which pays the tensordict work navrl's collectors avoid.
 """
 
 from __future__ import annotations
@@ -85,12 +87,17 @@ def time_steps(env, num_envs: int, seconds: float, rollout_steps: int) -> tuple[
     }, td
 
 
+def navrl_env(scenario: str, num_envs: int, compiled: bool, **overrides):
+    """The benchmarked navrl env: ``scenario`` preset at tau = 1, seed 0, ``num_envs`` rows."""
+    return navrl.make_env(scenario, num_envs=num_envs, seed=0, tau=1.0, compile=compiled, **overrides)
+
+
 def time_env(
     scenario: str, num_envs: int, compiled: bool, seconds: float, rollout_steps: int = 0, **overrides
 ) -> dict:
     """Steps one navrl env with fresh random actions; returns env-steps/s (``step_and_maybe_reset``
     and, when ``rollout_steps``, ``env.rollout``), step latency (ms) and the step kernel's (ms)."""
-    env = navrl.make_env(scenario, num_envs=num_envs, seed=0, tau=1.0, compile=compiled, **overrides)
+    env = navrl_env(scenario, num_envs, compiled, **overrides)
     timed, td = time_steps(env, num_envs, seconds, rollout_steps)
     specs = {g: env.full_action_spec[g, "action"] for g in env.group_map}
     # The step kernel alone (physics, collisions, LIDAR, rewards), without torchrl or resets.
@@ -121,12 +128,12 @@ def time_env(
     }
 
 
-def time_vmas(num_envs: int, seconds: float, rollout_steps: int, n_agents: int = 6, rays: int = 360) -> dict:
+def vmas_env(num_envs: int, n_agents: int = 6, rays: int = 360):
     """VMAS navigation with ``n_agents`` agents and ``rays`` LIDAR rays through torchrl's VmasEnv
-    (episodes of 100 steps, as navrl's plumbing resets); the same figures as ``time_env``."""
+    (episodes of 100 steps, as navrl's plumbing resets)."""
     from torchrl.envs.libs.vmas import VmasEnv
 
-    env = VmasEnv(
+    return VmasEnv(
         "navigation",
         num_envs=num_envs,
         n_agents=n_agents,
@@ -136,7 +143,11 @@ def time_vmas(num_envs: int, seconds: float, rollout_steps: int, n_agents: int =
         device="cpu",
         seed=0,
     )
-    timed, _ = time_steps(env, num_envs, seconds, rollout_steps)
+
+
+def time_vmas(num_envs: int, seconds: float, rollout_steps: int, n_agents: int = 6, rays: int = 360) -> dict:
+    """:func:`vmas_env` timed: the same figures as ``time_env``."""
+    timed, _ = time_steps(vmas_env(num_envs, n_agents, rays), num_envs, seconds, rollout_steps)
     return {
         "scenario": f"vmas_navigation_{n_agents}x{rays}",
         "mode": "eager",
@@ -162,6 +173,47 @@ def vmas_ratios(rows: list[dict], vmas_rows: list[dict]) -> list[dict]:
             print(
                 f"swap6 ({r['mode']}) / VMAS navigation at {v['num_envs']} envs: "
                 f"step_and_maybe_reset {ratio['step_and_maybe_reset']:.1f}x, rollout {ratio['rollout']:.1f}x"
+            )
+    return out
+
+
+def paired_vmas(
+    batches: list[int], modes: list[str], seconds: float, rollout_steps: int, rounds: int, overrides: dict
+) -> list[dict]:
+    """navrl swap6 / VMAS navigation ratios from ``rounds`` interleaved rounds at each batch size
+    (per round: VMAS, then swap6 in each mode, every env built once), so that a host whose speed
+    drifts during the run moves both sides of each ratio alike. Prints and returns each mode's
+    per-round ratios and their median."""
+    import statistics
+
+    out = []
+    for b in batches:
+        envs = {mode: navrl_env(SCENARIOS["swap6"], b, mode == "compiled", **overrides) for mode in modes}
+        vmas = vmas_env(b)
+        per = {mode: [] for mode in modes}
+        for _ in range(rounds):
+            v, _ = time_steps(vmas, b, seconds, rollout_steps)
+            for mode, env in envs.items():
+                r, _ = time_steps(env, b, seconds, rollout_steps)
+                per[mode].append(
+                    {
+                        "navrl_env_steps_per_s": r["env_steps_per_s"],
+                        "vmas_env_steps_per_s": v["env_steps_per_s"],
+                        "step_and_maybe_reset": r["env_steps_per_s"] / v["env_steps_per_s"],
+                        "rollout": r["rollout_env_steps_per_s"] / v["rollout_env_steps_per_s"],
+                    }
+                )
+        for mode, rs in per.items():
+            row = {"num_envs": b, "navrl_mode": mode, "rounds": rs}
+            for key in ("step_and_maybe_reset", "rollout"):
+                row[key] = statistics.median(r[key] for r in rs)
+            out.append(row)
+            steps = ", ".join(f"{r['step_and_maybe_reset']:.1f}" for r in rs)
+            print(
+                f"swap6 ({mode}) / VMAS navigation at {b} envs, {rounds} interleaved rounds: "
+                f"step_and_maybe_reset median {row['step_and_maybe_reset']:.1f}x ({steps}), "
+                f"rollout median {row['rollout']:.1f}x",
+                flush=True,
             )
     return out
 
@@ -270,6 +322,12 @@ def main() -> None:
         "--vmas", action="store_true", help="also time VMAS navigation (6 agents, 360 rays) at --vmas-batches"
     )
     parser.add_argument(
+        "--vmas-rounds",
+        type=int,
+        default=0,
+        help="with --vmas: also N interleaved swap6/VMAS rounds at --vmas-batches (median ratio)",
+    )
+    parser.add_argument(
         "--vmas-batches",
         type=int,
         nargs="+",
@@ -313,13 +371,17 @@ def main() -> None:
                 r["scenario"] = name
                 rows.append(r)
                 show(name, r)
-    vmas_rows, ratios = [], []
+    vmas_rows, ratios, paired = [], [], []
     if args.vmas:
         vmas_batches = args.vmas_batches or [b for b in args.batches if b <= 1024]
         for b in vmas_batches:
             vmas_rows.append(time_vmas(b, args.seconds, args.rollout_steps))
             show("vmas_nav6", vmas_rows[-1])
         ratios = vmas_ratios(rows, vmas_rows)
+        if args.vmas_rounds > 0:
+            paired = paired_vmas(
+                vmas_batches, args.modes, args.seconds, args.rollout_steps, args.vmas_rounds, overrides
+            )
     crowd = []
     if args.crowd:
         crowd = crowd_table(
@@ -345,7 +407,14 @@ def main() -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(
         json.dumps(
-            {"meta": meta, "results": rows, "crowd": crowd, "vmas": vmas_rows, "vmas_ratios": ratios},
+            {
+                "meta": meta,
+                "results": rows,
+                "crowd": crowd,
+                "vmas": vmas_rows,
+                "vmas_ratios": ratios,
+                "vmas_paired": paired,
+            },
             indent=2,
         )
     )
