@@ -46,6 +46,8 @@ from tensordict import TensorDictBase
 import navrl
 
 SCENARIOS = {"adversarial": "mixed", "swap6": "swap6"}
+# Warm-up of every cell: at least 3 steps, then up to this many steps or seconds, whichever first.
+WARMUP_STEPS, WARMUP_SECONDS = 200, 2.0
 
 
 def time_steps(env, num_envs: int, seconds: float, rollout_steps: int) -> tuple[dict, TensorDictBase]:
@@ -60,9 +62,14 @@ def time_steps(env, num_envs: int, seconds: float, rollout_steps: int) -> tuple[
             td[key] = spec.rand()
         return env.step_and_maybe_reset(td)[1]
 
-    t0 = time.perf_counter()
-    for _ in range(3):  # warm-up (and compilation)
+    # Warm-up: compilation, the recompiles of shape-generic kernels (the culled LIDAR's slab tests
+    # recompile twice in their first ~20 steps) and the heap's growth to its working set: a 3-step
+    # warm-up left them in the timed window (swap6 at 1024 envs, a process's first cell: 54 ms a
+    # step vs ~15 in later rounds).
+    t0, n = time.perf_counter(), 0
+    while n < 3 or (n < WARMUP_STEPS and time.perf_counter() - t0 < WARMUP_SECONDS):
         td = step(td)
+        n += 1
     warmup = time.perf_counter() - t0
     n, start, cpu = 0, time.perf_counter(), time.process_time()
     while time.perf_counter() - start < seconds or n < 5:
