@@ -36,6 +36,7 @@ import argparse
 import json
 import math
 import platform
+import statistics
 import time
 from pathlib import Path
 
@@ -191,8 +192,6 @@ def paired_vmas(
     (per round: VMAS, then swap6 in each mode, every env built once), so that a host whose speed
     drifts during the run moves both sides of each ratio alike. Prints and returns each mode's
     per-round ratios and their median."""
-    import statistics
-
     out = []
     for b in batches:
         envs = {mode: navrl_env(SCENARIOS["swap6"], b, mode == "compiled", **overrides) for mode in modes}
@@ -356,6 +355,8 @@ def main() -> None:
         if not sep:
             parser.exit(2, f"--overrides: {item!r} is not KEY=VALUE\n")
         overrides[key] = yaml.safe_load(value)
+    if args.vmas_rounds and not args.vmas:
+        parser.exit(2, "--vmas-rounds needs --vmas\n")
     rows = []
     header = f"{'scenario':<12} {'envs':>5} {'mode':<9} {'env-steps/s':>12} {'rollout/s':>10} {'step ms':>9}"
     header += f" {'kernel ms':>9}"
