@@ -164,6 +164,14 @@ def time_vmas(num_envs: int, seconds: float, rollout_steps: int, n_agents: int =
     }
 
 
+def _over(r: dict, v: dict) -> dict:
+    """Throughput ratios of one navrl cell ``r`` over one VMAS cell ``v`` (both of time_steps)."""
+    return {
+        "step_and_maybe_reset": r["env_steps_per_s"] / v["env_steps_per_s"],
+        "rollout": r["rollout_env_steps_per_s"] / v["rollout_env_steps_per_s"],
+    }
+
+
 def vmas_ratios(rows: list[dict], vmas_rows: list[dict]) -> list[dict]:
     """navrl swap6 / VMAS throughput at each batch size both ran, per mode; prints and returns them."""
     out = []
@@ -171,12 +179,7 @@ def vmas_ratios(rows: list[dict], vmas_rows: list[dict]) -> list[dict]:
         for r in rows:
             if r["scenario"] != "swap6" or r["num_envs"] != v["num_envs"]:
                 continue
-            ratio = {
-                "num_envs": v["num_envs"],
-                "navrl_mode": r["mode"],
-                "step_and_maybe_reset": r["env_steps_per_s"] / v["env_steps_per_s"],
-                "rollout": r["rollout_env_steps_per_s"] / v["rollout_env_steps_per_s"],
-            }
+            ratio = {"num_envs": v["num_envs"], "navrl_mode": r["mode"], **_over(r, v)}
             out.append(ratio)
             print(
                 f"swap6 ({r['mode']}) / VMAS navigation at {v['num_envs']} envs: "
@@ -205,8 +208,7 @@ def paired_vmas(
                     {
                         "navrl_env_steps_per_s": r["env_steps_per_s"],
                         "vmas_env_steps_per_s": v["env_steps_per_s"],
-                        "step_and_maybe_reset": r["env_steps_per_s"] / v["env_steps_per_s"],
-                        "rollout": r["rollout_env_steps_per_s"] / v["rollout_env_steps_per_s"],
+                        **_over(r, v),
                     }
                 )
         for mode, rs in per.items():
