@@ -12,7 +12,7 @@ import copy
 
 import torch
 from tensordict import TensorDictBase
-from tensordict.nn import TensorDictModuleBase
+from tensordict.nn import ProbabilisticTensorDictSequential, TensorDictModuleBase
 
 from navrl.config.schema import POOL_CODE_BASE
 
@@ -42,6 +42,12 @@ class AdversaryPool(TensorDictModuleBase):
         self.in_keys = sorted({*actor.in_keys, OPPONENT, (ADV, "action")}, key=str)
         self.out_keys = [(ADV, "action")]
         self._actor_keys = list(actor.in_keys)
+        if not isinstance(actor, ProbabilisticTensorDictSequential) or len(actor.module) != 2:
+            raise ValueError(
+                "an adversary pool needs a probabilistic actor of two parts (the net, then the draw), "
+                f"as navrl.models.builders makes; got {type(actor).__name__}"
+            )
+        self._dist_keys = list(actor.module[0].out_keys)  # what each net writes; the draw reads them
 
     @property
     def slots(self) -> int:
@@ -59,14 +65,28 @@ class AdversaryPool(TensorDictModuleBase):
     def forward(self, td: TensorDictBase) -> TensorDictBase:
         """td with ``("adversary", "action")`` ``[*B, M, 2]`` -> the pooled rows' replaced."""
         code = td.get(OPPONENT).squeeze(-1)  # [*B]
-        action = td.get((ADV, "action"))
-        inputs = td.select(*self._actor_keys)
+        pooled = (code >= POOL_CODE_BASE) & (code < POOL_CODE_BASE + self.slots)
+        if not bool(pooled.any()):
+            return td
+        # Only the pooled rows (a fifth of the batch or so) run: each slot's net on its own rows
+        # writes the action distribution's parameters, then one draw serves every slot. The draw
+        # (TanhNormal's construction and sampling) costs more than the small nets at the collector's
+        # batch sizes, so one draw instead of one per slot is most of this module's time.
+        sub = td.select(*self._actor_keys)[pooled]
+        sub_code = code[pooled]
+        params = None
         for slot, snapshot in enumerate(self.snapshots):
-            rows = code == POOL_CODE_BASE + slot
+            rows = sub_code == POOL_CODE_BASE + slot
             if not bool(rows.any()):
                 continue
-            # Each slot runs on its own rows only (a few % of the batch), not the whole batch.
-            pooled = snapshot(inputs[rows]).get((ADV, "action"))
-            action = action.index_put((rows,), pooled.to(action.dtype))
-        td.set((ADV, "action"), action)
+            out = snapshot.module[0](sub[rows])
+            if params is None:
+                params = {k: out.get(k).new_zeros(sub.shape + out.get(k).shape[1:]) for k in self._dist_keys}
+            for key in self._dist_keys:
+                params[key] = params[key].index_put((rows,), out.get(key))
+        for key, value in params.items():
+            sub.set(key, value)
+        drawn = self.snapshots[0].module[-1](sub).get((ADV, "action"))
+        action = td.get((ADV, "action"))
+        td.set((ADV, "action"), action.index_put((pooled,), drawn.to(action.dtype)))
         return td

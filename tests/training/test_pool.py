@@ -4,6 +4,7 @@ the env's draw of pooled rows, the module that plays them, and the trainer that 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import pytest
 import torch
@@ -85,6 +86,39 @@ def test_the_pool_replaces_only_its_rows_with_its_slots_actions():
     assert not torch.equal(expected[0][[2, 4]], expected[1][[2, 4]])
 
 
+def test_sampled_pool_actions_come_from_each_rows_own_slot():
+    # One draw serves every slot: each row's sample must still follow its own slot's distribution.
+    base = POOL_CODE_BASE
+    codes = [base, base + 1, 0, base + 2] * 50
+    env, td = _pool_td(codes)
+    actor = make_adversary_actor(env.full_observation_spec, env.full_action_spec)
+    pool = AdversaryPool(actor, slots=3)
+    box = env.full_action_spec[ADV, "action"].space
+    low, high = box.low.reshape(-1, 2)[0], box.high.reshape(-1, 2)[0]
+    with torch.no_grad():
+        for slot, bias in enumerate((4.0, -4.0, 0.0)):  # saturate to the box's top, bottom, middle
+            for net in pool.snapshots[slot].module[0].module.nets:
+                net.head.loc.weight.zero_()
+                net.head.loc.bias.fill_(bias)
+                net.head.log_std.fill_(-4.0)
+    td.set((ADV, "action"), torch.zeros(td["state", "pose"][:, 1:, :2].shape))
+    torch.manual_seed(0)
+    out = pool(td)[ADV, "action"]
+    code = torch.tensor(codes)
+    span = high - low
+    top, bottom, middle = out[code == base], out[code == base + 1], out[code == base + 2]
+    assert ((top - low) / span > 0.99).all() and ((bottom - low) / span < 0.01).all()
+    assert ((middle - low) / span - 0.5).abs().max() < 0.1 and middle.std() > 0  # sampled, not the mean
+    assert torch.equal(out[code == 0], torch.zeros_like(out[code == 0]))
+
+
+def test_a_pool_needs_a_probabilistic_actor():
+    env, _ = _pool_td([0])
+    actor = make_adversary_actor(env.full_observation_spec, env.full_action_spec)
+    with pytest.raises(ValueError, match="probabilistic actor"):
+        AdversaryPool(actor.module[0], slots=2)
+
+
 def test_snapshots_copy_the_actor_into_the_oldest_slot_and_stay_frozen():
     env, _ = _pool_td([0])
     actor = make_adversary_actor(env.full_observation_spec, env.full_action_spec)
@@ -152,21 +186,25 @@ def test_a_pooled_run_snapshots_every_k_iterations_checkpoints_the_pool_and_expo
 
 
 def test_pooled_training_rows_are_played_by_the_pool(tmp_path):
-    from tensordict.nn import TensorDictModule
-
     trainer = Trainer(tiny_config(*POOLED, "env.opponents.pool_fraction=1.0"), tmp_path)
     pool = trainer.modules["adversary_pool"]
-    velocity = (ADV, "observation", "velocity")
-    marker = TensorDictModule(lambda v: torch.full_like(v, 0.321), [velocity], [(ADV, "action")])
-    pool.snapshots = torch.nn.ModuleList([marker, marker])
-    pool._actor_keys = list(marker.in_keys)
+    with torch.no_grad():  # every snapshot: the action tanh(0.321) squashed into the box, noise ~1e-9
+        for net in (n for s in pool.snapshots for n in s.module[0].module.nets):
+            net.head.loc.weight.zero_()
+            net.head.loc.bias.fill_(0.321)
+            net.head.log_std.fill_(-20.0)
     collector = trainer._collector(1)
     try:
         data = next(iter(collector))
     finally:
         collector.shutdown()
     assert torch.all(data["state", "opponent"] >= POOL_CODE_BASE)
-    assert torch.all(data[ADV, "action"] == 0.321)  # every row's adversaries: the pool's
+    probe = NavigationGame(dataclasses.replace(trainer.cfg.game(), num_envs=1))
+    box = probe.full_action_spec[ADV, "action"].space
+    low, high = box.low.reshape(-1, 2)[0], box.high.reshape(-1, 2)[0]
+    expected = low + (high - low) * (math.tanh(0.321) + 1) / 2
+    action = data[ADV, "action"]  # every row's adversaries: the pool's one action
+    torch.testing.assert_close(action, expected.expand_as(action), atol=1e-5, rtol=0)
 
 
 def test_cached_robust_cells_keep_their_keys_while_no_row_is_pooled():
