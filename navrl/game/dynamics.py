@@ -51,6 +51,30 @@ class GameDynamics(nn.Module):
             pose, goal[:, 0], self.k, self.adv_others, std, noise, neighbors, present
         )
 
+    def reset_observations(
+        self,
+        pose: Tensor,
+        goal: Tensor,
+        half: Tensor,
+        tau: Tensor,
+        lidar_normal: Tensor | None,
+        lidar_uniform: Tensor | None,
+        noise: Tensor | None,
+    ) -> dict[str, Tensor]:
+        """What freshly placed rows ``[R]`` observe (every agent present): goal distances ``[R, K]``
+        (m), the first LIDAR scan ``[R, K, n_beams]``, and with adversaries their distances to the
+        protagonist ``[R, M]`` and their noisy view (``adv_agents``, ``adv_goal``)."""
+        k = self.k
+        out = {
+            "goal_dist": torch.linalg.vector_norm(pose[:, :k, :2] - goal, dim=-1),
+            "scan": self.world.scan(pose, half, k, None, lidar_normal, lidar_uniform),
+        }
+        if self.m:
+            out["adv_dist"] = torch.linalg.vector_norm(pose[:, k:, :2] - pose[:, :1, :2], dim=-1)
+            present = torch.ones_like(half, dtype=torch.bool)
+            out["adv_agents"], out["adv_goal"] = self.adversary_view(pose, goal, tau, noise, present)
+        return out
+
     def forward(
         self,
         pose: Tensor,

@@ -167,6 +167,12 @@ class NavigationGame(EnvBase):
         # Without a compiler toolchain the step runs eagerly (compile_usable warns once).
         compiled = ec.compile and compile_usable(device)
         self._advance = torch.compile(self.dynamics) if compiled else self.dynamics
+        # Resets too: the rows a step ends are placed and observed by kernels compiled for any row
+        # count (eagerly they are ~60 small ops, a third of a 1024-env game step). The same draws
+        # from the env's RNG; the floats may differ from the eager ones in the last bits.
+        self._compiled_resets = compiled
+        observe = self.dynamics.reset_observations
+        self._observe_placed = torch.compile(observe, dynamic=True) if compiled else observe
 
     def to(self, device) -> NavigationGame:
         """Moves the env, its state and its static geometry; the RNG is re-seeded on the device."""
@@ -225,14 +231,16 @@ class NavigationGame(EnvBase):
         sc = self.cfg.scenario
         arena = self.world.arena
         everyone = torch.ones(rows.shape[0], dtype=torch.bool, device=self.device)
+        compiled = self._compiled_resets
         if sc.layout == "adversarial":
-            return sample_adversarial(self.rng, self.paradigm[rows], half, arena, self._layout, everyone)
+            paradigm = self.paradigm[rows]
+            return sample_adversarial(self.rng, paradigm, half, arena, self._layout, everyone, compiled)
         if sc.layout == "swap6":
             return swap6(half)
         if sc.layout == "circle":
             return circle(half, sc.circle_radius)
         return sample_random(
-            self.rng, half, arena, tuple(sc.goal_distance), sc.wall_margin, sc.min_spacing, everyone
+            self.rng, half, arena, tuple(sc.goal_distance), sc.wall_margin, sc.min_spacing, everyone, compiled
         )
 
     def _explicit_placement(
@@ -286,7 +294,6 @@ class NavigationGame(EnvBase):
         return self._output(zeros, zeros, None, None)
 
     def _reset_rows(self, rows: Tensor, tensordict: TensorDictBase | None) -> None:
-        k = self.n_navigators
         tau = self._draw_opponents(rows)
         # State tensors are replaced, never written in place: outputs then share them safely.
         put = self._put_rows
@@ -303,17 +310,16 @@ class NavigationGame(EnvBase):
         put("_velocity", rows, torch.zeros_like(pose[..., :2]))
         put("_active", rows, torch.ones_like(half, dtype=torch.bool))
         put("_steps", rows, torch.zeros_like(rows))
-        self._goal_dist[rows] = torch.linalg.vector_norm(pose[:, :k, :2] - goal, dim=-1)
-        # Eager on purpose: the row count changes at every partial reset. The first scan (noisy
-        # with a noisy LIDAR) fills every frame of the stack.
-        scan = self.world.scan(pose, half, k, None, *self._lidar_draws(rows.numel()))
-        put("_scans", rows, scan.unsqueeze(-2).expand(-1, -1, self._scans.shape[-2], -1))
+        # The first scan (noisy with a noisy LIDAR) fills every frame of the stack.
+        lidar_normal, lidar_uniform = self._lidar_draws(rows.numel())
+        noise = self._noise(rows.numel()) if self.adversarial else None
+        seen = self._observe_placed(pose, goal, half, tau, lidar_normal, lidar_uniform, noise)
+        self._goal_dist[rows] = seen["goal_dist"]
+        put("_scans", rows, seen["scan"].unsqueeze(-2).expand(-1, -1, self._scans.shape[-2], -1))
         if self.adversarial:
-            self._adv_dist[rows] = torch.linalg.vector_norm(pose[:, k:, :2] - pose[:, :1, :2], dim=-1)
-            noise = self._noise(rows.numel())
-            agents, goal_seen = self.dynamics.adversary_view(pose, goal, tau, noise, self._active[rows])
-            put("_adv_obs_agents", rows, agents)
-            put("_adv_obs_goal", rows, goal_seen)
+            self._adv_dist[rows] = seen["adv_dist"]
+            put("_adv_obs_agents", rows, seen["adv_agents"])
+            put("_adv_obs_goal", rows, seen["adv_goal"])
 
     def _draw_opponents(self, rows: Tensor) -> Tensor:
         """Each reset row's tau ``[R]`` (rehearsal: U[0, tau] with probability tau_rehearsal) and its

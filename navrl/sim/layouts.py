@@ -7,6 +7,7 @@ over tries, never over rows) so that no start overlaps another agent, a wall or 
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -50,11 +51,6 @@ class Arena:
 
     half: float
     obstacles: Obstacles
-
-
-def _uniform(gen: torch.Generator, shape, low: float, high: float, like: Tensor) -> Tensor:
-    u = torch.rand(shape, generator=gen, dtype=like.dtype, device=like.device)
-    return low + (high - low) * u
 
 
 def _facing(src: Tensor, dst: Tensor) -> Tensor:
@@ -111,28 +107,27 @@ def placement_violations(
 
 
 def resample_until_valid(
-    sample: Callable[[Tensor], tuple[Tensor, Tensor]],
-    violations: Callable[[Tensor, Tensor, Tensor], Tensor],
+    place: Callable[[Tensor], tuple[Tensor, Tensor, Tensor]],
     mask: Tensor,
     candidates: int = 4,
     max_rounds: int = 50,
 ) -> tuple[Tensor, Tensor]:
     """Draws ``(pose, goal)`` for every row ``[B]``, then redraws the masked rows that break a rule.
 
-    ``sample(idx)`` draws for rows ``idx [n]``; ``violations(pose, goal, idx)`` flags bad draws ``[n]``.
+    ``place(idx)`` draws for rows ``idx [n]`` and flags the bad draws: ``(pose, goal, bad [n])``.
     Each redraw round tries ``candidates`` draws per pending row at once and keeps the first good one,
     so a few rounds suffice even when a single draw often fails. Unmasked rows keep the first draw.
     """
     rows = torch.arange(mask.shape[0], device=mask.device)
-    pose, goal = sample(rows)
-    pending = rows[violations(pose, goal, rows) & mask]
+    pose, goal, bad = place(rows)
+    pending = rows[bad & mask]
     for _ in range(max_rounds):
         if pending.numel() == 0:
             return pose, goal
         p = pending.numel()
         idx = pending.repeat(candidates)  # candidate c of pending row i sits at c * p + i
-        new_pose, new_goal = sample(idx)
-        ok = ~violations(new_pose, new_goal, idx).view(candidates, p)
+        new_pose, new_goal, new_bad = place(idx)
+        ok = ~new_bad.view(candidates, p)
         found = ok.any(0)
         pick = ok.to(torch.int8).argmax(0) * p + torch.arange(p, device=mask.device)
         pose = pose.index_put((pending[found],), new_pose[pick[found]])
@@ -145,6 +140,26 @@ def resample_until_valid(
             "or enlarge env.arena.size"
         )
     return pose, goal
+
+
+def _scaled(u: Tensor, low: float, high: float) -> Tensor:
+    """U[0, 1) draws -> U[low, high)."""
+    return low + (high - low) * u
+
+
+def _split_draws(u: Tensor, b: int, shapes: tuple[tuple[int, ...], ...]) -> list[Tensor]:
+    """One flat run of U[0, 1) draws ``[b * sum(sizes)]`` -> one tensor ``[b, *shape]`` per shape, in
+    order. On CPU the generator fills a tensor element by element, so these are the values that
+    one ``torch.rand((b, *shape))`` call per shape, in the same order, would give (on CUDA another,
+    equally uniform, stream)."""
+    sizes = [b * math.prod(shape) for shape in shapes]
+    return [part.view(b, *shape) for part, shape in zip(torch.split(u, sizes), shapes)]
+
+
+@functools.cache
+def _compiled(fn: Callable) -> Callable:
+    """``fn`` compiled once per process for any row count (resets draw a few rows at a time)."""
+    return torch.compile(fn, dynamic=True)
 
 
 @dataclass(frozen=True)
@@ -168,6 +183,7 @@ def sample_adversarial(
     arena: Arena,
     params: AdversarialLayout,
     mask: Tensor,
+    compiled: bool = False,
 ) -> tuple[Tensor, Tensor]:
     """Protagonist (agent 0) + M adversaries per row ``[B]``, placed by each row's paradigm.
 
@@ -176,59 +192,21 @@ def sample_adversarial(
     direction (between the protagonist and its goal region). Crossing: adversaries on a line across
     the path at ``cross_fraction`` of the way, so the goal lies behind them. Adversaries face the
     protagonist; the protagonist's heading is uniform. Returns pose ``[B, 1+M, 3]``, goal ``[B, 1, 2]``.
+    ``compiled``: the placement arithmetic and its checks run as one compiled kernel per draw (the
+    same draws from ``gen``; the floats may differ from the eager ones in the last bits).
     """
-    n = half_size.shape[1]
-    m = n - 1
+    m = half_size.shape[1] - 1
     like = half_size
-    room = arena.half - params.wall_margin
-    spread_idx = torch.arange(m, dtype=like.dtype, device=like.device)
+    obs = arena.obstacles
+    place_fn = _compiled(_adversarial_place) if compiled else _adversarial_place
 
-    def sample(idx: Tensor) -> tuple[Tensor, Tensor]:
+    def place(idx: Tensor) -> tuple[Tensor, Tensor, Tensor]:
         b = idx.shape[0]
-        start = _uniform(gen, (b, 2), -room, room, like)
-        heading = _uniform(gen, (b,), -math.pi, math.pi, like)
-        dist = _uniform(gen, (b,), *params.goal_distance, like)
-        bearing = _toward_room(start, dist, _uniform(gen, (b,), -math.pi, math.pi, like), room)
-        path_dir = torch.stack((torch.cos(bearing), torch.sin(bearing)), -1)
-        goal = start + dist[:, None] * path_dir
-        # Chasing ring.
-        ring_r = _uniform(gen, (b, m), *params.chase_radius, like)
-        ring_a = _uniform(gen, (b, 1), -math.pi, math.pi, like) + 2 * math.pi * spread_idx / m
-        chase = start[:, None] + ring_r[..., None] * torch.stack((torch.cos(ring_a), torch.sin(ring_a)), -1)
-        # Blocking arc around the goal, facing the start.
-        back = bearing[:, None] + math.pi
-        frac = (spread_idx + _uniform(gen, (b, m), 0.0, 1.0, like)) / m  # stratified in [0, 1)
-        arc = back + params.block_spread * (2 * frac - 1)
-        arc_r = _uniform(gen, (b, m), *params.block_radius, like)
-        block = goal[:, None] + arc_r[..., None] * torch.stack((torch.cos(arc), torch.sin(arc)), -1)
-        # Crossing line across the path, goal behind it.
-        normal = torch.stack((-path_dir[:, 1], path_dir[:, 0]), -1)
-        offsets = (
-            torch.linspace(-1.0, 1.0, m, dtype=like.dtype, device=like.device)
-            if m > 1
-            else (torch.zeros(1, dtype=like.dtype, device=like.device))
-        )
-        jitter = _uniform(gen, (b, m), -0.15, 0.15, like)
-        lateral = params.cross_spread * (offsets + jitter)
-        along = dist[:, None] * params.cross_fraction + _uniform(gen, (b, m), -0.25, 0.25, like)
-        cross = start[:, None] + along[..., None] * path_dir[:, None] + lateral[..., None] * normal[:, None]
-        p = paradigm[idx, None, None]
-        adv = torch.where(p == CHASING, chase, torch.where(p == BLOCKING, block, cross))
-        adv_heading = _facing(adv, start[:, None])
-        pose = torch.cat(
-            (
-                torch.cat((start, heading[:, None]), -1)[:, None],
-                torch.cat((adv, adv_heading[..., None]), -1),
-            ),
-            dim=1,
-        )
-        return pose, goal[:, None]
-
-    def violations(pose: Tensor, goal: Tensor, idx: Tensor) -> Tensor:
-        return placement_violations(pose, half_size[idx], goal, arena, params.min_spacing, params.wall_margin)
+        u = torch.rand(b * (6 + 5 * m), generator=gen, dtype=like.dtype, device=like.device)
+        return place_fn(u, paradigm[idx], half_size[idx], arena.half, obs.center, obs.angle, obs.half, params)
 
     try:
-        return resample_until_valid(sample, violations, mask)
+        return resample_until_valid(place, mask)
     except LayoutError as err:
         raise LayoutError(
             f"{m} adversaries of side up to {2 * float(half_size[:, 1:].max()):.2f} m do not fit the"
@@ -238,6 +216,66 @@ def sample_adversarial(
             f" scenario.min_spacing={params.min_spacing:g}: lower scenario.n_adversaries or widen that"
             f" region ({err})"
         ) from err
+
+
+def _adversarial_place(
+    u: Tensor,
+    paradigm: Tensor,
+    half_size: Tensor,
+    arena_half: float,
+    obstacle_center: Tensor,
+    obstacle_angle: Tensor,
+    obstacle_half: Tensor,
+    params: AdversarialLayout,
+) -> tuple[Tensor, Tensor, Tensor]:
+    """:func:`sample_adversarial`'s draw of ``b`` rows from U[0, 1) draws ``u [b * (6 + 5 M)]``,
+    with each row's ``paradigm [b]`` and ``half_size [b, 1+M]``: (pose, goal, bad [b])."""
+    b, m = paradigm.shape[0], half_size.shape[1] - 1
+    like = half_size
+    arena = Arena(arena_half, Obstacles(obstacle_center, obstacle_angle, obstacle_half))
+    room = arena_half - params.wall_margin
+    spread_idx = torch.arange(m, dtype=like.dtype, device=like.device)
+    shapes = ((2,), (), (), (), (m,), (1,), (m,), (m,), (m,), (m,))
+    start, heading, dist, bearing, ring_r, ring_a, frac, arc_r, jitter, along = _split_draws(u, b, shapes)
+    start = _scaled(start, -room, room)
+    heading = _scaled(heading, -math.pi, math.pi)
+    dist = _scaled(dist, *params.goal_distance)
+    bearing = _toward_room(start, dist, _scaled(bearing, -math.pi, math.pi), room)
+    path_dir = torch.stack((torch.cos(bearing), torch.sin(bearing)), -1)
+    goal = start + dist[:, None] * path_dir
+    # Chasing ring.
+    ring_r = _scaled(ring_r, *params.chase_radius)
+    ring_a = _scaled(ring_a, -math.pi, math.pi) + 2 * math.pi * spread_idx / m
+    chase = start[:, None] + ring_r[..., None] * torch.stack((torch.cos(ring_a), torch.sin(ring_a)), -1)
+    # Blocking arc around the goal, facing the start.
+    back = bearing[:, None] + math.pi
+    frac = (spread_idx + _scaled(frac, 0.0, 1.0)) / m  # stratified in [0, 1)
+    arc = back + params.block_spread * (2 * frac - 1)
+    arc_r = _scaled(arc_r, *params.block_radius)
+    block = goal[:, None] + arc_r[..., None] * torch.stack((torch.cos(arc), torch.sin(arc)), -1)
+    # Crossing line across the path, goal behind it.
+    normal = torch.stack((-path_dir[:, 1], path_dir[:, 0]), -1)
+    offsets = (
+        torch.linspace(-1.0, 1.0, m, dtype=like.dtype, device=like.device)
+        if m > 1
+        else (torch.zeros(1, dtype=like.dtype, device=like.device))
+    )
+    lateral = params.cross_spread * (offsets + _scaled(jitter, -0.15, 0.15))
+    along = dist[:, None] * params.cross_fraction + _scaled(along, -0.25, 0.25)
+    cross = start[:, None] + along[..., None] * path_dir[:, None] + lateral[..., None] * normal[:, None]
+    p = paradigm[:, None, None]
+    adv = torch.where(p == CHASING, chase, torch.where(p == BLOCKING, block, cross))
+    adv_heading = _facing(adv, start[:, None])
+    pose = torch.cat(
+        (
+            torch.cat((start, heading[:, None]), -1)[:, None],
+            torch.cat((adv, adv_heading[..., None]), -1),
+        ),
+        dim=1,
+    )
+    goal = goal[:, None]
+    bad = placement_violations(pose, half_size, goal, arena, params.min_spacing, params.wall_margin)
+    return pose, goal, bad
 
 
 def swap6(half_size: Tensor) -> tuple[Tensor, Tensor]:
@@ -288,26 +326,49 @@ def sample_random(
     wall_margin: float,
     min_spacing: float,
     mask: Tensor,
+    compiled: bool = False,
 ) -> tuple[Tensor, Tensor]:
     """N robots with uniform starts and headings, each goal ``goal_distance`` m from its start;
-    starts and goals are each ``min_spacing`` apart. -> pose ``[B, N, 3]``, goal ``[B, N, 2]``."""
+    starts and goals are each ``min_spacing`` apart. -> pose ``[B, N, 3]``, goal ``[B, N, 2]``.
+    ``compiled``: as in :func:`sample_adversarial`."""
     n = half_size.shape[1]
     like = half_size
-    room = arena.half - wall_margin
+    obs = arena.obstacles
+    place_fn = _compiled(_random_place) if compiled else _random_place
+    spacing = (tuple(goal_distance), wall_margin, min_spacing)
 
-    def sample(idx: Tensor) -> tuple[Tensor, Tensor]:
-        b = idx.shape[0]
-        start = _uniform(gen, (b, n, 2), -room, room, like)
-        heading = _uniform(gen, (b, n, 1), -math.pi, math.pi, like)
-        dist = _uniform(gen, (b, n, 1), *goal_distance, like)
-        bearing = _toward_room(start, dist[..., 0], _uniform(gen, (b, n), -math.pi, math.pi, like), room)
-        goal = start + dist * torch.stack((torch.cos(bearing), torch.sin(bearing)), -1)
-        return torch.cat((start, heading), -1), goal
+    def place(idx: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+        u = torch.rand(idx.shape[0] * n * 5, generator=gen, dtype=like.dtype, device=like.device)
+        return place_fn(u, half_size[idx], arena.half, obs.center, obs.angle, obs.half, *spacing)
 
-    def violations(pose: Tensor, goal: Tensor, idx: Tensor) -> Tensor:
-        half = half_size[idx]
-        bad = placement_violations(pose, half, goal, arena, min_spacing, wall_margin)
-        gd = torch.cdist(goal, goal) + torch.eye(n, dtype=like.dtype, device=like.device) * 1e9
-        return bad | (gd < min_spacing + 2 * half.amax(-1)[:, None, None]).flatten(1).any(-1)
+    return resample_until_valid(place, mask)
 
-    return resample_until_valid(sample, violations, mask)
+
+def _random_place(
+    u: Tensor,
+    half_size: Tensor,
+    arena_half: float,
+    obstacle_center: Tensor,
+    obstacle_angle: Tensor,
+    obstacle_half: Tensor,
+    goal_distance: tuple[float, float],
+    wall_margin: float,
+    min_spacing: float,
+) -> tuple[Tensor, Tensor, Tensor]:
+    """:func:`sample_random`'s draw of ``b`` rows from U[0, 1) draws ``u [b * N * 5]`` with each
+    row's ``half_size [b, N]``: (pose, goal, bad [b])."""
+    b, n = half_size.shape
+    like = half_size
+    arena = Arena(arena_half, Obstacles(obstacle_center, obstacle_angle, obstacle_half))
+    room = arena_half - wall_margin
+    start, heading, dist, bearing = _split_draws(u, b, ((n, 2), (n, 1), (n, 1), (n,)))
+    start = _scaled(start, -room, room)
+    heading = _scaled(heading, -math.pi, math.pi)
+    dist = _scaled(dist, *goal_distance)
+    bearing = _toward_room(start, dist[..., 0], _scaled(bearing, -math.pi, math.pi), room)
+    goal = start + dist * torch.stack((torch.cos(bearing), torch.sin(bearing)), -1)
+    pose = torch.cat((start, heading), -1)
+    bad = placement_violations(pose, half_size, goal, arena, min_spacing, wall_margin)
+    gd = torch.cdist(goal, goal) + torch.eye(n, dtype=like.dtype, device=like.device) * 1e9
+    bad = bad | (gd < min_spacing + 2 * half_size.amax(-1)[:, None, None]).flatten(1).any(-1)
+    return pose, goal, bad

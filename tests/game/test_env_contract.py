@@ -258,6 +258,30 @@ def test_compiled_step_matches_eager_step():
         torch.testing.assert_close(compiled[key], eager[key], atol=1e-4, rtol=1e-4)
 
 
+@pytest.mark.parametrize("scenario", ["mixed", "random"])
+def test_compiled_resets_place_and_observe_as_the_eager_ones(scenario):
+    # Rows end every 6 steps, so most steps reset a few rows: the compiled placement and first
+    # observation must take the same draws from the env's RNG and give the eager values.
+    def roll(compiled):
+        env = make_env(scenario, num_envs=16, seed=7, tau=1.0, compile=compiled, max_steps=6)
+        td, roots = env.reset(), []
+        torch.manual_seed(0)
+        for _ in range(20):
+            for key in env.full_action_spec.keys(True, True):
+                td[key] = env.full_action_spec[key].rand()
+            _, td = env.step_and_maybe_reset(td)
+            roots.append(td.select("state", "navigator", *(["adversary"] if env.adversarial else [])).clone())
+        return torch.stack(roots), env.rng.get_state()
+
+    (eager, eager_rng), (compiled, compiled_rng) = roll(False), roll(True)
+    assert torch.equal(eager_rng, compiled_rng)  # the same number of draws, in the same order
+    keys = [("state", "pose"), ("state", "goal"), ("navigator", "observation", "lidar")]
+    if scenario == "mixed":
+        keys += [("adversary", "observation", "agents"), ("adversary", "observation", "goal")]
+    for key in keys:
+        torch.testing.assert_close(compiled[key], eager[key], atol=1e-4, rtol=1e-4)
+
+
 def test_fast_step_and_maybe_reset_equals_torchrl_generic_path():
     from torchrl.envs import EnvBase
 
