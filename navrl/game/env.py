@@ -24,8 +24,14 @@ from navrl.sim.layouts import (
     sample_random,
     swap6,
 )
+from navrl.sim.rows import for_any_rows
 
 NAV, ADV = "navigator", "adversary"
+
+
+def observe_placed(rows: tuple, dynamics: GameDynamics) -> dict[str, Tensor]:
+    """``dynamics.reset_observations(*rows)``, the row tensors first (see navrl.sim.rows)."""
+    return dynamics.reset_observations(*rows)
 
 
 class NavigationGame(EnvBase):
@@ -171,8 +177,7 @@ class NavigationGame(EnvBase):
         # count (eagerly they are ~60 small ops, a third of a 1024-env game step). The same draws
         # from the env's RNG; the floats may differ from the eager ones in the last bits.
         self._compiled_resets = compiled
-        observe = self.dynamics.reset_observations
-        self._observe_placed = torch.compile(observe, dynamic=True) if compiled else observe
+        self._observe_placed = for_any_rows(observe_placed) if compiled else observe_placed
 
     def to(self, device) -> NavigationGame:
         """Moves the env, its state and its static geometry; the RNG is re-seeded on the device."""
@@ -313,7 +318,8 @@ class NavigationGame(EnvBase):
         # The first scan (noisy with a noisy LIDAR) fills every frame of the stack.
         lidar_normal, lidar_uniform = self._lidar_draws(rows.numel())
         noise = self._noise(rows.numel()) if self.adversarial else None
-        seen = self._observe_placed(pose, goal, half, tau, lidar_normal, lidar_uniform, noise)
+        placed_rows = (pose, goal, half, tau, lidar_normal, lidar_uniform, noise)
+        seen = self._observe_placed(placed_rows, self.dynamics)
         self._goal_dist[rows] = seen["goal_dist"]
         put("_scans", rows, seen["scan"].unsqueeze(-2).expand(-1, -1, self._scans.shape[-2], -1))
         if self.adversarial:

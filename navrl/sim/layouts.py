@@ -7,7 +7,6 @@ over tries, never over rows) so that no start overlaps another agent, a wall or 
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -16,6 +15,7 @@ import torch
 from torch import Tensor
 
 from navrl.sim.geometry import boxes_outside_arena, boxes_overlap, square_half, wrap_angle
+from navrl.sim.rows import for_any_rows
 
 CHASING, BLOCKING, CROSSING = 0, 1, 2
 SWAP6_STARTS = ((7.73, -2.07), (8.0, 0.0), (7.73, 2.07), (-7.73, 2.07), (-8.0, 0.0), (-7.73, -2.07))
@@ -156,12 +156,6 @@ def _split_draws(u: Tensor, b: int, shapes: tuple[tuple[int, ...], ...]) -> list
     return [part.view(b, *shape) for part, shape in zip(torch.split(u, sizes), shapes)]
 
 
-@functools.cache
-def _compiled(fn: Callable) -> Callable:
-    """``fn`` compiled once per process for any row count (resets draw a few rows at a time)."""
-    return torch.compile(fn, dynamic=True)
-
-
 @dataclass(frozen=True)
 class AdversarialLayout:
     """Parameters of the chasing / blocking / crossing starts (m, rad)."""
@@ -198,12 +192,14 @@ def sample_adversarial(
     m = half_size.shape[1] - 1
     like = half_size
     obs = arena.obstacles
-    place_fn = _compiled(_adversarial_place) if compiled else _adversarial_place
+    place_fn = for_any_rows(_adversarial_place) if compiled else _adversarial_place
+    shapes = ((2,), (), (), (), (m,), (1,), (m,), (m,), (m,), (m,))
 
     def place(idx: Tensor) -> tuple[Tensor, Tensor, Tensor]:
         b = idx.shape[0]
         u = torch.rand(b * (6 + 5 * m), generator=gen, dtype=like.dtype, device=like.device)
-        return place_fn(u, paradigm[idx], half_size[idx], arena.half, obs.center, obs.angle, obs.half, params)
+        rows = (_split_draws(u, b, shapes), paradigm[idx], half_size[idx])
+        return place_fn(rows, arena.half, obs.center, obs.angle, obs.half, params)
 
     try:
         return resample_until_valid(place, mask)
@@ -219,24 +215,22 @@ def sample_adversarial(
 
 
 def _adversarial_place(
-    u: Tensor,
-    paradigm: Tensor,
-    half_size: Tensor,
+    rows: tuple[list[Tensor], Tensor, Tensor],
     arena_half: float,
     obstacle_center: Tensor,
     obstacle_angle: Tensor,
     obstacle_half: Tensor,
     params: AdversarialLayout,
 ) -> tuple[Tensor, Tensor, Tensor]:
-    """:func:`sample_adversarial`'s draw of ``b`` rows from U[0, 1) draws ``u [b * (6 + 5 M)]``,
-    with each row's ``paradigm [b]`` and ``half_size [b, 1+M]``: (pose, goal, bad [b])."""
-    b, m = paradigm.shape[0], half_size.shape[1] - 1
+    """:func:`sample_adversarial`'s draw of ``b`` rows: ``rows`` = (the U[0, 1) draws, each row's
+    ``paradigm [b]``, ``half_size [b, 1+M]``) -> (pose, goal, bad [b])."""
+    draws, paradigm, half_size = rows
+    m = half_size.shape[1] - 1
     like = half_size
     arena = Arena(arena_half, Obstacles(obstacle_center, obstacle_angle, obstacle_half))
     room = arena_half - params.wall_margin
     spread_idx = torch.arange(m, dtype=like.dtype, device=like.device)
-    shapes = ((2,), (), (), (), (m,), (1,), (m,), (m,), (m,), (m,))
-    start, heading, dist, bearing, ring_r, ring_a, frac, arc_r, jitter, along = _split_draws(u, b, shapes)
+    start, heading, dist, bearing, ring_r, ring_a, frac, arc_r, jitter, along = draws
     start = _scaled(start, -room, room)
     heading = _scaled(heading, -math.pi, math.pi)
     dist = _scaled(dist, *params.goal_distance)
@@ -334,19 +328,21 @@ def sample_random(
     n = half_size.shape[1]
     like = half_size
     obs = arena.obstacles
-    place_fn = _compiled(_random_place) if compiled else _random_place
+    place_fn = for_any_rows(_random_place) if compiled else _random_place
     spacing = (tuple(goal_distance), wall_margin, min_spacing)
+    shapes = ((n, 2), (n, 1), (n, 1), (n,))
 
     def place(idx: Tensor) -> tuple[Tensor, Tensor, Tensor]:
-        u = torch.rand(idx.shape[0] * n * 5, generator=gen, dtype=like.dtype, device=like.device)
-        return place_fn(u, half_size[idx], arena.half, obs.center, obs.angle, obs.half, *spacing)
+        b = idx.shape[0]
+        u = torch.rand(b * n * 5, generator=gen, dtype=like.dtype, device=like.device)
+        rows = (_split_draws(u, b, shapes), half_size[idx])
+        return place_fn(rows, arena.half, obs.center, obs.angle, obs.half, *spacing)
 
     return resample_until_valid(place, mask)
 
 
 def _random_place(
-    u: Tensor,
-    half_size: Tensor,
+    rows: tuple[list[Tensor], Tensor],
     arena_half: float,
     obstacle_center: Tensor,
     obstacle_angle: Tensor,
@@ -355,13 +351,14 @@ def _random_place(
     wall_margin: float,
     min_spacing: float,
 ) -> tuple[Tensor, Tensor, Tensor]:
-    """:func:`sample_random`'s draw of ``b`` rows from U[0, 1) draws ``u [b * N * 5]`` with each
-    row's ``half_size [b, N]``: (pose, goal, bad [b])."""
-    b, n = half_size.shape
+    """:func:`sample_random`'s draw of ``b`` rows: ``rows`` = (the U[0, 1) draws, each row's
+    ``half_size [b, N]``) -> (pose, goal, bad [b])."""
+    draws, half_size = rows
+    n = half_size.shape[1]
     like = half_size
     arena = Arena(arena_half, Obstacles(obstacle_center, obstacle_angle, obstacle_half))
     room = arena_half - wall_margin
-    start, heading, dist, bearing = _split_draws(u, b, ((n, 2), (n, 1), (n, 1), (n,)))
+    start, heading, dist, bearing = draws
     start = _scaled(start, -room, room)
     heading = _scaled(heading, -math.pi, math.pi)
     dist = _scaled(dist, *goal_distance)

@@ -156,9 +156,15 @@ _OTHERS_CACHE: dict[tuple[int, int, str], Tensor] = {}
 
 def _others_index(n: int, k: int, device: torch.device) -> Tensor:
     """Row i lists every agent index except i, for the first k agents: ``[k, n-1]`` (long)."""
+    if torch.compiler.is_compiling():  # traced into the kernel (a cache lookup would be guarded on)
+        return _others(n, k, device)
     key = (n, k, str(device))
     if key not in _OTHERS_CACHE:
-        idx = torch.arange(n, device=device).expand(k, n)
-        keep = idx != torch.arange(k, device=device)[:, None]
-        _OTHERS_CACHE[key] = idx[keep].reshape(k, n - 1)
+        _OTHERS_CACHE[key] = _others(n, k, device)
     return _OTHERS_CACHE[key]
+
+
+def _others(n: int, k: int, device: torch.device) -> Tensor:
+    # Column j of row i is j, or j + 1 from the diagonal on: no data-dependent shapes.
+    j = torch.arange(n - 1, device=device)
+    return j + (j >= torch.arange(k, device=device)[:, None])
