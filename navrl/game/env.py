@@ -173,11 +173,14 @@ class NavigationGame(EnvBase):
         # Without a compiler toolchain the step runs eagerly (compile_usable warns once).
         compiled = ec.compile and compile_usable(device)
         self._advance = torch.compile(self.dynamics) if compiled else self.dynamics
-        # Resets too: the rows a step ends are placed and observed by kernels compiled for any row
-        # count (eagerly they are ~60 small ops, a third of a 1024-env game step). The same draws
-        # from the env's RNG; the floats may differ from the eager ones in the last bits.
-        self._compiled_resets = compiled
-        self._observe_placed = for_any_rows(observe_placed) if compiled else observe_placed
+        # Resets too, in the sampled layouts (adversarial, random), whose rows end a few at a time
+        # at almost every step: they are placed and observed by kernels compiled for any row count
+        # (eagerly ~60 small ops, a third of a 1024-env game step), compiled in the first steps.
+        # The same draws from the env's RNG; the floats may differ from the eager ones in the last
+        # bits. Fixed layouts (swap6, circle) mostly reset whole batches at once, rarely a few rows:
+        # compiling there would cost seconds at some late first partial reset and save little.
+        self._compiled_resets = compiled and self.cfg.scenario.layout in ("adversarial", "random")
+        self._observe_placed = for_any_rows(observe_placed) if self._compiled_resets else observe_placed
 
     def to(self, device) -> NavigationGame:
         """Moves the env, its state and its static geometry; the RNG is re-seeded on the device."""
@@ -319,7 +322,13 @@ class NavigationGame(EnvBase):
         lidar_normal, lidar_uniform = self._lidar_draws(rows.numel())
         noise = self._noise(rows.numel()) if self.adversarial else None
         placed_rows = (pose, goal, half, tau, lidar_normal, lidar_uniform, noise)
-        seen = self._observe_placed(placed_rows, self.dynamics)
+        # As in the step: scans of many (sensor, box) pairs cull, eagerly; a compiled caller would
+        # only add graph breaks around them (a 1024-row swap6 reset: 30k pairs).
+        lidar = self.cfg.env.lidar
+        pairs = rows.numel() * self.n_navigators * (self.n_agents - 1 + self.world.arena.obstacles.count)
+        culled = lidar.cull and pairs >= lidar.cull_compiled_min_pairs
+        observe = observe_placed if culled else self._observe_placed
+        seen = observe(placed_rows, self.dynamics)
         self._goal_dist[rows] = seen["goal_dist"]
         put("_scans", rows, seen["scan"].unsqueeze(-2).expand(-1, -1, self._scans.shape[-2], -1))
         if self.adversarial:
