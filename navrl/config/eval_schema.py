@@ -29,7 +29,7 @@ class EvalConfig:
     # Simulated seconds before an episode counts as a timeout (replaces env.max_steps).
     time_limit: float = 60.0
     # Adversaries: a shipped name / policy.pt path, or one of SCRIPTED_ADVERSARIES.
-    adversary_policy: str = "navrl_discrete"
+    adversary_policy: str = "suite/cotrained_discrete"  # pinned, as conf/eval.yaml (re-ships move nothing)
     adversary_deterministic: bool = False
     navigator_deterministic: bool = True
     tau: float = 1.0

@@ -143,7 +143,7 @@ class AdversarySet:
 
     name: str = ""
     kind: str = "other"  # one of SET_KINDS: how the set is grouped in tables
-    adversary_policy: str = "navrl_discrete"  # a policy with adversaries or a scripted driver
+    adversary_policy: str = "suite/cotrained_discrete"  # a policy with adversaries or a scripted driver
     max_speed: float | None = None  # m/s at tau = 1 (env.aggressiveness.max_speed = [0, v])
     side: float | None = None  # m, square side at tau = 1
     # rho^2 (1/m^2) at tau = 1 per scenario name ("*": every other scenario); learned adversaries only.

@@ -1,5 +1,3 @@
-- experiment=tuned
+- experiment=robust_long
 - schedule=discrete
-- iterations=300
-- schedule.horizon=200
-- name=navrl_discrete
+- seed=0

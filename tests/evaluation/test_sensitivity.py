@@ -72,7 +72,8 @@ def test_a_sensor_point_corrupts_the_navigators_scans(parameter, value, field):
     lidar = env.cfg.env.lidar
     exact = World(env.world.arena, lidar.n_beams, lidar.max_range).scan(s["pose"], s["half_size"], 1)
     seen = td["navigator", "observation", "lidar"][:, :, -1]
-    changed = (seen != exact) & (exact < 3.0)
+    # (a compiled reset scans to within float rounding of the eager World: compare with a margin)
+    changed = ((seen - exact).abs() > 1e-4) & (exact < 3.0)
     fraction = float(changed.float().sum() / (exact < 3.0).sum())
     # Noise moves every beam that sees something; dropout about 40 % of them.
     assert fraction == (pytest.approx(1.0) if parameter == "lidar_noise" else pytest.approx(value, abs=0.1))

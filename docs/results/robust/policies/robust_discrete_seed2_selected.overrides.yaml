@@ -1,0 +1,3 @@
+- experiment=robust_long
+- seed=2
+- schedule=discrete
