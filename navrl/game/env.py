@@ -324,10 +324,8 @@ class NavigationGame(EnvBase):
         placed_rows = (pose, goal, half, tau, lidar_normal, lidar_uniform, noise)
         # As in the step: scans of many (sensor, box) pairs cull, eagerly; a compiled caller would
         # only add graph breaks around them (a 1024-row swap6 reset: 30k pairs).
-        lidar = self.cfg.env.lidar
-        pairs = rows.numel() * self.n_navigators * (self.n_agents - 1 + self.world.arena.obstacles.count)
-        culled = lidar.cull and pairs >= lidar.cull_compiled_min_pairs
-        observe = observe_placed if culled else self._observe_placed
+        pairs = rows.numel() * self.n_navigators * self.world.boxes_seen(self.n_agents)
+        observe = observe_placed if self.world.culls(pairs, compiling=True) else self._observe_placed
         seen = observe(placed_rows, self.dynamics)
         self._goal_dist[rows] = seen["goal_dist"]
         put("_scans", rows, seen["scan"].unsqueeze(-2).expand(-1, -1, self._scans.shape[-2], -1))

@@ -88,6 +88,16 @@ class World:
             static = static & present
         return Contacts(pair, static)
 
+    def culls(self, pairs: int, compiling: bool) -> bool:
+        """Whether a scan of ``pairs`` (sensor, box) pairs uses the culled test, inside a compiled
+        caller (``compiling``) or eagerly (see the class docstring)."""
+        least = self.cull_compiled_min_pairs if compiling else self.cull_eager_min_pairs
+        return self.cull and pairs >= least
+
+    def boxes_seen(self, n_agents: int) -> int:
+        """Boxes each sensor's scan tests among ``n_agents`` agents: the others, then the obstacles."""
+        return n_agents - 1 + self.arena.obstacles.count
+
     @property
     def noisy(self) -> bool:
         """Whether the LIDAR corrupts its readings (noise_std > 0 or dropout > 0)."""
@@ -125,14 +135,9 @@ class World:
             if visible is not None:
                 visible = torch.cat((visible, visible.new_ones(shape)), -1)
         noisy = self.noisy
-        cull, compiled_rays = self.cull, False
-        if cull:  # shapes are static under compile, so is this choice
-            pairs = math.prod(center.shape[:-1])
-            least = (
-                self.cull_compiled_min_pairs if torch.compiler.is_compiling() else self.cull_eager_min_pairs
-            )
-            cull = pairs >= least
-            compiled_rays = self.cull_compiled_rays and pairs >= self.cull_compiled_rays_min_pairs
+        pairs = math.prod(center.shape[:-1])  # shapes are static under compile, so is this choice
+        cull = self.culls(pairs, torch.compiler.is_compiling())
+        compiled_rays = cull and self.cull_compiled_rays and pairs >= self.cull_compiled_rays_min_pairs
         ranges = lidar_scan(
             pose[..., :n_sensors, :],
             center,
