@@ -30,6 +30,7 @@ from navrl.deploy.controller import Odometry2D, ScanController
 from navrl.deploy.export import example_inputs, export_navigator, meta_from_game
 from navrl.deploy.policy import DeterministicNavigator
 from navrl.deploy.runtime import OnnxRunner, TorchRunner, load_torchscript
+from navrl.machine import machine_facts
 from navrl.models.builders import make_navigator_actor
 from navrl.training.pretrained import load_policy
 
@@ -130,6 +131,7 @@ def main() -> None:
                 "torch": torch.__version__,
                 "threads": torch.get_num_threads(),
                 "load_average_1min": os.getloadavg()[0],  # other work on the machine skews the tails
+                **machine_facts(),
             },
             "steps": args.steps,
             "raw_beams": args.beams,

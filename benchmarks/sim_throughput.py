@@ -45,6 +45,7 @@ import yaml
 from tensordict import TensorDictBase
 
 import navrl
+from navrl.machine import describe_machine, machine_facts
 
 SCENARIOS = {"adversarial": "mixed", "swap6": "swap6"}
 # Warm-up of every cell: at least 3 steps, then up to this many steps or seconds, whichever first.
@@ -360,6 +361,7 @@ def main() -> None:
     if args.vmas_rounds and not args.vmas:
         parser.exit(2, "--vmas-rounds needs --vmas\n")
     rows = []
+    print(f"machine: {describe_machine()}")
     header = f"{'scenario':<12} {'envs':>5} {'mode':<9} {'env-steps/s':>12} {'rollout/s':>10} {'step ms':>9}"
     header += f" {'kernel ms':>9}"
     print(header)
@@ -412,6 +414,7 @@ def main() -> None:
         "python": platform.python_version(),
         "navrl": navrl.__version__,
         "overrides": overrides,
+        "machine_facts": machine_facts(),
     }
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -19,6 +19,7 @@ from pathlib import Path
 import torch
 
 from navrl.config import load, to_train_config
+from navrl.machine import describe_machine, machine_facts
 from navrl.training import Trainer
 
 
@@ -53,7 +54,13 @@ def main() -> None:
         f"{row['seconds_per_iteration']:>7.2f} {share['collect']:>8.0%} {share['gae']:>6.0%} "
         f"{share['update']:>7.0%}"
     )
-    meta = {"torch": torch.__version__, "threads": torch.get_num_threads(), "machine": platform.machine()}
+    meta = {
+        "torch": torch.__version__,
+        "threads": torch.get_num_threads(),
+        "machine": platform.machine(),
+        "machine_facts": machine_facts(),
+    }
+    print(f"machine: {describe_machine(meta['machine_facts'])}")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps({"meta": meta, "results": [row]}, indent=2))

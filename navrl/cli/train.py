@@ -11,6 +11,7 @@ from omegaconf import DictConfig
 
 from navrl.config import CONF_DIR, to_train_config
 from navrl.config.schema import ConfigError
+from navrl.machine import describe_machine
 
 
 @hydra.main(config_path=str(CONF_DIR), config_name="train", version_base=None)
@@ -41,7 +42,7 @@ def main(cfg: DictConfig) -> float:
     print(
         f"\nnavrl-train {summary['name']}: {summary['iterations']} iterations, "
         f"{summary['frames']:,} frames in {summary['wall_s']:.0f} s "
-        f"({summary['mean_frames_per_s']:,.0f} frames/s)"
+        f"({summary['mean_frames_per_s']:,.0f} frames/s) on {describe_machine(summary['machine'])}"
     )
     best = summary.get("best")
     if best:

@@ -20,6 +20,7 @@ from navrl.config.train_schema import TrainConfig, resolve_device, validate_trai
 from navrl.curriculum import Schedule
 from navrl.game import NavigationGame
 from navrl.game.scripted import OpponentMix
+from navrl.machine import machine_facts
 from navrl.models.builders import (
     make_adversary_actor,
     make_adversary_critic,
@@ -378,6 +379,7 @@ class Trainer:
             "best": self._best_summary(),
             "best_eval_tau0": best_results[0.0],
             "best_eval_tau1": best_results[1.0],
+            "machine": machine_facts(),
         }
 
     def _evaluate(self, navigator, adversary) -> dict[float, dict[str, float] | None]:

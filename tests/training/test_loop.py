@@ -93,6 +93,7 @@ def test_cli_trains_through_hydra_in_a_subprocess(tmp_path):
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["iterations"] == 2 and summary["frames"] == 2 * 6 * 16
     assert 0.0 <= summary["eval_tau1"]["success_rate"] <= 1.0
+    assert summary["machine"]["cores"] >= 1 and summary["machine"]["cpu"]  # which hardware it ran on
     assert (run_dir / "checkpoints" / "last.pt").is_file() and (run_dir / "policy.pt").is_file()
     assert (run_dir / ".hydra" / "config.yaml").is_file()
     assert (run_dir / "curves.png").stat().st_size > 10_000
