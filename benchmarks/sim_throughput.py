@@ -48,8 +48,12 @@ import navrl
 from navrl.machine import describe_machine, machine_facts
 
 SCENARIOS = {"adversarial": "mixed", "swap6": "swap6"}
-# Warm-up of every cell: at least 3 steps, then up to this many steps or seconds, whichever first.
+# Warm-up of every cell: at least 3 steps, then up to this many steps or seconds, whichever first;
+# then on while any of the last WARMUP_QUIET steps took over WARMUP_SPIKE x their median (a
+# compilation: a reset kernel compiles at the first partial reset, seconds on a slow CPU), up to
+# WARMUP_MAX_SECONDS in all.
 WARMUP_STEPS, WARMUP_SECONDS = 200, 2.0
+WARMUP_QUIET, WARMUP_SPIKE, WARMUP_MAX_SECONDS = 20, 5.0, 60.0
 
 
 def time_steps(env, num_envs: int, seconds: float, rollout_steps: int) -> tuple[dict, TensorDictBase]:
@@ -68,9 +72,19 @@ def time_steps(env, num_envs: int, seconds: float, rollout_steps: int) -> tuple[
     # recompile twice in their first ~20 steps) and the heap's growth to its working set: a 3-step
     # warm-up left them in the timed window (swap6 at 1024 envs, a process's first cell: 54 ms a
     # step vs ~15 in later rounds).
-    t0, n = time.perf_counter(), 0
-    while n < 3 or (n < WARMUP_STEPS and time.perf_counter() - t0 < WARMUP_SECONDS):
+    t0, n, recent = time.perf_counter(), 0, []
+
+    def settled() -> bool:
+        last = recent[-WARMUP_QUIET:]
+        return len(last) == WARMUP_QUIET and max(last) <= WARMUP_SPIKE * statistics.median(last)
+
+    while True:
+        early = n < 3 or (n < WARMUP_STEPS and time.perf_counter() - t0 < WARMUP_SECONDS)
+        if not early and (settled() or time.perf_counter() - t0 > WARMUP_MAX_SECONDS):
+            break
+        tick = time.perf_counter()
         td = step(td)
+        recent.append(time.perf_counter() - tick)
         n += 1
     warmup = time.perf_counter() - t0
     n, start, cpu = 0, time.perf_counter(), time.process_time()

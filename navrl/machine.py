@@ -1,10 +1,10 @@
 """Which hardware a figure came from: training times and benchmark rates are only comparable on
 the same CPU.
 
-``experiment=robust_long`` took 65-69 min on the 2 vCPUs of one development VM and ~3 h on those
-of another (AMD EPYC, Zen 1, AVX2 only: its PPO update 14 s an iteration instead of 3.9 s; float32
-matrix products at 24 / 37 GFLOP/s on 1 / 2 threads), so run summaries and benchmark JSON record
-these facts. Imports nothing of navrl.
+``experiment=robust_long`` took 65-69 min on the 2 vCPUs of one development VM and ~2.5-3 h on
+those of another (AMD EPYC, Zen 1, AVX2 only: its PPO update 10.5-14 s an iteration instead of
+3.9 s; float32 matrix products at 24 / 37 GFLOP/s on 1 / 2 threads), so run summaries and benchmark
+JSON record these facts. Imports nothing of navrl.
 """
 
 from __future__ import annotations

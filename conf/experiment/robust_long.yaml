@@ -2,7 +2,8 @@
 # The robust recipe at twice the budget, with the two additions that kept the multi-robot scenes
 # (sessions 9-12, docs/results.md): tau 0 -> 1 over the first 400 of 600 iterations (2.76M
 # frames, ~75 min on 2 quiet cores before the channels-last convs, ~69 min measured with them in
-# session 14; validations included). On top of experiment=robust:
+# session 14, validations included; ~2.5-3 h on a Zen 1 AVX2 host, see README "Speed"). On top of
+# experiment=robust:
 #  - half the rows play scripted adversaries, drawn from pursuit, interception, goal-line blockers
 #    and walkers that cross on their own paths (the suite's held-out families are not among them:
 #    no standing crowds, no 1.5 m/s variants);

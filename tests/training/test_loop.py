@@ -90,6 +90,7 @@ def test_cli_trains_through_hydra_in_a_subprocess(tmp_path):
     out = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=280)
     assert out.returncode == 0, out.stderr[-3000:]
     assert "navrl-train clitest: 2 iterations" in out.stdout
+    assert " torch threads" in out.stdout  # the summary line names the machine
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["iterations"] == 2 and summary["frames"] == 2 * 6 * 16
     assert 0.0 <= summary["eval_tau1"]["success_rate"] <= 1.0
