@@ -21,30 +21,28 @@ import torch
 CPU_BF16_FLAGS = ("avx512_bf16", "amx_bf16")
 
 
+def _cpuinfo_lines(cpuinfo: str) -> list[str]:
+    """The lines of ``cpuinfo`` (``/proc/cpuinfo``); none where it is unreadable (macOS, Windows)."""
+    try:
+        return Path(cpuinfo).read_text().splitlines()
+    except OSError:
+        return []
+
+
 @functools.cache
 def cpu_has_native_bf16(cpuinfo: str = "/proc/cpuinfo") -> bool:
     """Whether this CPU has AVX512-BF16 or AMX-BF16 (False where /proc/cpuinfo is unreadable)."""
-    try:
-        flags = set(
-            " ".join(
-                line for line in Path(cpuinfo).read_text().splitlines() if line.startswith("flags")
-            ).split()
-        )
-    except OSError:
-        return False
+    flags = " ".join(line for line in _cpuinfo_lines(cpuinfo) if line.startswith("flags")).split()
     return any(flag in flags for flag in CPU_BF16_FLAGS)
 
 
 def cpu_model(cpuinfo: str = "/proc/cpuinfo") -> str:
     """The CPU's model name (``/proc/cpuinfo``'s first "model name"; ``platform.processor()``
     where that file is missing, as on macOS and Windows; "unknown" if both are empty)."""
-    try:
-        for line in Path(cpuinfo).read_text().splitlines():
-            key, _, value = line.partition(":")
-            if key.strip() == "model name" and value.strip():
-                return value.strip()
-    except OSError:
-        pass
+    for line in _cpuinfo_lines(cpuinfo):
+        key, _, value = line.partition(":")
+        if key.strip() == "model name" and value.strip():
+            return value.strip()
     return platform.processor() or "unknown"
 
 

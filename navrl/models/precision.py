@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import torch
 
+# Called through this module's global, so a test can patch what the models see.
 from navrl.machine import cpu_has_native_bf16
 
 
-# Read here (not in navrl.machine) via this name, so a test can patch it for the models.
 def native_bf16(device: torch.device) -> bool:
     """Whether ``device`` computes bf16 natively (CUDA: ``torch.cuda.is_bf16_supported``)."""
     if device.type == "cuda":
