@@ -1,5 +1,3 @@
-- experiment=tuned
+- experiment=robust_long
+- seed=0
 - schedule=linear
-- iterations=300
-- schedule.horizon=200
-- name=navrl_linear

@@ -347,6 +347,7 @@ class Trainer:
             "wall_s": wall_s,
             "final_tau": float(self.tau.tau),
             "resume": str(self.run_dir / "checkpoints" / "last.pt"),
+            "machine": machine_facts(),
         }
 
     def summarize(self, wall_s: float) -> dict[str, Any]:

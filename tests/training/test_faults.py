@@ -250,6 +250,7 @@ def test_sigterm_mid_update_abandons_it_and_checkpoints_the_last_whole_iteration
     trainer.learner._step, trainer.learner.update = step_then_signal, update
     summary = trainer.run()
     assert summary["interrupted"] == "SIGTERM" and summary["iterations"] == 2
+    assert summary["machine"]["cores"] >= 1  # the interrupted part's figures name their host too
     # It stopped at the next minibatch, not after all epochs (TINY: 3 minibatches an epoch, 2 groups).
     assert seen["steps"] < trainer.cfg.algo.epochs * 3 * len(trainer.learner.trained_groups)
     saved = load_checkpoint(tmp_path / "a" / "checkpoints" / "last.pt")

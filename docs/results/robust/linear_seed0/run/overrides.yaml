@@ -1,0 +1,3 @@
+- experiment=robust_long
+- seed=0
+- schedule=linear
