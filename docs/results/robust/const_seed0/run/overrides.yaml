@@ -1,0 +1,5 @@
+- experiment=robust
+- seed=0
+- ablation=constant_tau1
+- name=const_s0
+- resume=/work/runs/s17/const_s0/checkpoints/last.pt

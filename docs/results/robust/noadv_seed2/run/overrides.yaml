@@ -1,0 +1,5 @@
+- experiment=robust
+- seed=2
+- ablation=no_adversaries
+- schedule=sigmoid
+- name=noadv_s2
