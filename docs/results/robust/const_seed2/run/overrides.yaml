@@ -1,0 +1,4 @@
+- experiment=robust
+- seed=2
+- ablation=constant_tau1
+- name=const_s2
