@@ -1,0 +1,5 @@
+- experiment=robust_long
+- seed=1
+- schedule=linear
+- name=linear_s1
+- resume=/work/runs/s17/linear_s1/checkpoints/last.pt
