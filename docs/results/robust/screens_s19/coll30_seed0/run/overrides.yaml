@@ -1,0 +1,5 @@
+- experiment=robust
+- seed=0
+- schedule=sigmoid
+- env.rewards.collision_reward=-30
+- name=coll30_s0
