@@ -152,8 +152,8 @@ logger:
   backend: csv
   project: navrl
   log_every: 1
-name: robust_long
-seed: 0
+name: linear_s2
+seed: 2
 iterations: 600
 checkpoint_every: 10
 eval_episodes: 200

@@ -1,3 +1,4 @@
 - experiment=robust_long
-- seed=0
+- seed=2
 - schedule=linear
+- name=linear_s2

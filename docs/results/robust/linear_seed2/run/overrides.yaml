@@ -1,0 +1,4 @@
+- experiment=robust_long
+- seed=2
+- schedule=linear
+- name=linear_s2
