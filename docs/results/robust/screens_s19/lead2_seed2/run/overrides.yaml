@@ -1,0 +1,5 @@
+- experiment=robust
+- seed=2
+- schedule=sigmoid
+- env.opponents.strategies=[pursuit,lead,lead,blocker]
+- name=lead2_s2
