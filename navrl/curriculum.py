@@ -7,7 +7,7 @@ the schedule's horizon in that unit. Every schedule maps [0, inf) into [0, 1]; n
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 SCHEDULES = ("discrete", "sigmoid", "linear", "constant", "ladder")
 
@@ -59,3 +59,46 @@ class Schedule:
         center = e / 2 if self.center is None else self.center
         z = (i - center) / self.temperature
         return 1.0 / (1.0 + math.exp(-z)) if z > -700 else 0.0
+
+
+@dataclass
+class PathClock:
+    """The adaptive path-following clock: the progress a schedule reads, advanced only while the
+    protagonist keeps up.
+
+    A path-following method stays near its path instead of running ahead of it: the schedule's
+    tau(progress) is the path, and this clock stops whenever the protagonist's smoothed training
+    success falls below ``min_success``, so tau waits at a level the protagonist still holds and
+    moves on once it holds it again. ``min_success`` 0 is the fixed schedule (the clock always runs).
+    ``smoothing`` is the weight of the past in the success's exponential moving average.
+    """
+
+    min_success: float = 0.0
+    smoothing: float = 0.9
+    progress: float = 0.0
+    success: float | None = field(default=None)  # the smoothed success; None before any episode
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.min_success <= 1.0:
+            raise ValueError(f"invalid schedule min_success={self.min_success!r}: allowed [0, 1]")
+        if not 0.0 <= self.smoothing < 1.0:
+            raise ValueError(f"invalid schedule smoothing={self.smoothing!r}: allowed [0, 1)")
+
+    def advance(self, step: float, success: float | None) -> float:
+        """Folds this iteration's success rate (None: no episode ended) into the average, then adds
+        ``step`` (iterations or frames) when the average is >= min_success; returns the progress."""
+        if success is not None and math.isfinite(success):
+            prev = self.success
+            self.success = success if prev is None else self.smoothing * prev + (1 - self.smoothing) * success
+        if self.min_success <= 0 or (self.success is not None and self.success >= self.min_success):
+            self.progress += float(step)
+        return self.progress
+
+    def state_dict(self) -> dict[str, float | None]:
+        """What a checkpoint keeps: {"progress", "success"}."""
+        return {"progress": self.progress, "success": self.success}
+
+    def load_state_dict(self, state: dict[str, float | None]) -> None:
+        """Restores :meth:`state_dict`'s output."""
+        self.progress = float(state["progress"])
+        self.success = None if state["success"] is None else float(state["success"])

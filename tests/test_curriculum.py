@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from navrl.curriculum import Schedule
+from navrl.curriculum import PathClock, Schedule
 
 
 def test_discrete_three_equal_phases():
@@ -47,3 +47,28 @@ def test_constant_and_bad_parameters():
         Schedule("linear", horizon=0)
     with pytest.raises(ValueError, match=r"value=1.5.*\[0, 1\]"):
         Schedule("constant", horizon=1, value=1.5)
+
+
+def test_path_clock_stops_while_smoothed_success_is_below_threshold():
+    clock = PathClock(min_success=0.5, smoothing=0.5)
+    assert clock.advance(1, None) == 0  # no episode yet: nothing to hold, so no progress
+    assert clock.advance(1, 0.2) == 0 and clock.success == pytest.approx(0.2)
+    # 0.5 * 0.2 + 0.5 * 0.9 = 0.55 >= 0.5: this iteration counts.
+    assert clock.advance(1, 0.9) == 1 and clock.success == pytest.approx(0.55)
+    assert clock.advance(4, None) == 5  # no episode ended: the average holds, and so does the pace
+    # 0.5 * 0.55 + 0.5 * 0.3 = 0.425 < 0.5: the clock stops and tau waits.
+    assert clock.advance(1, 0.3) == 5 and clock.success == pytest.approx(0.425)
+    s = Schedule("linear", horizon=10)
+    assert s(clock.progress) == pytest.approx(0.5)
+
+
+def test_path_clock_off_is_the_fixed_schedule_and_checkpoints_round_trip():
+    clock = PathClock()  # min_success 0: always runs, whatever the success
+    assert [clock.advance(1, x) for x in (0.0, None, 0.0)] == [1, 2, 3]
+    other = PathClock(min_success=0.7)
+    other.load_state_dict(PathClock(0.7, 0.9, progress=12.0, success=0.65).state_dict())
+    assert (other.progress, other.success) == (12.0, 0.65)
+    with pytest.raises(ValueError, match=r"min_success=1.5.*\[0, 1\]"):
+        PathClock(min_success=1.5)
+    with pytest.raises(ValueError, match=r"smoothing=1.0.*\[0, 1\)"):
+        PathClock(smoothing=1.0)

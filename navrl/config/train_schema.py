@@ -55,6 +55,11 @@ class ScheduleConfig:
     center: float | None = None
     value: float = 1.0
     levels: int = 4
+    # Adaptive path-following: the schedule's clock advances only while the protagonist's training
+    # success rate (an exponential moving average, weight ``smoothing`` on the past) is at least
+    # this, so tau waits where the protagonist falls behind. 0: the clock always runs (fixed schedule).
+    min_success: float = 0.0
+    smoothing: float = 0.9
 
 
 @dataclass
@@ -324,6 +329,10 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
         fail("schedule.value", s.value, "[0, 1]")
     if s.levels < 2:
         fail("schedule.levels", s.levels, "an integer >= 2")
+    if not 0 <= s.min_success <= 1:
+        fail("schedule.min_success", s.min_success, "[0, 1] (0: a fixed schedule)")
+    if not 0 <= s.smoothing < 1:
+        fail("schedule.smoothing", s.smoothing, "[0, 1)")
     a = cfg.algo
     for key, value, low in (
         ("horizon", a.horizon, 1),

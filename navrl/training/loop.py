@@ -17,7 +17,7 @@ from tqdm import tqdm
 
 from navrl.config.schema import PARADIGMS
 from navrl.config.train_schema import TrainConfig, resolve_device, validate_train
-from navrl.curriculum import Schedule
+from navrl.curriculum import PathClock, Schedule
 from navrl.game import NavigationGame
 from navrl.game.scripted import OpponentMix
 from navrl.machine import machine_facts
@@ -99,6 +99,7 @@ class Trainer:
             module.to(self.device)
         s = cfg.schedule
         self.schedule = Schedule(s.name, s.horizon, s.temperature, s.center, s.value, s.levels)
+        self.clock = PathClock(s.min_success, s.smoothing)
         self.tau = CurriculumTau(self.schedule(0)).to(self.device)
         # The navigator that drives the protagonist: trained here, or frozen (never in self.modules,
         # so never checkpointed, exported or handed to the learner).
@@ -147,6 +148,11 @@ class Trainer:
     def progress(self) -> float:
         """Training progress in the schedule's unit."""
         return float(self.iteration if self.cfg.schedule.unit == "iterations" else self.frames)
+
+    def _advance_curriculum(self, frames: int, success: float | None) -> None:
+        """Moves the schedule's clock by this iteration (if the protagonist keeps up) and sets tau."""
+        step = 1 if self.cfg.schedule.unit == "iterations" else frames
+        self.tau.set(self.schedule(self.clock.advance(step, success)))
 
     def _collector(self, remaining: int):
         """The collector of the next ``remaining`` iterations (see navrl/training/collectors.py)."""
@@ -243,7 +249,7 @@ class Trainer:
         self.iteration += 1
         frames = data.numel() + (scene.numel() if scene is not None else 0)
         self.frames += frames
-        self.tau.set(self.schedule(self.progress()))
+        self._advance_curriculum(frames, stats.get("success_rate"))
         pool = self.modules.get("adversary_pool")
         if pool is not None and self.iteration % cfg.pool.every == 0:
             pool.snapshot(self.modules["adversary_actor"])
@@ -259,6 +265,7 @@ class Trainer:
             "time/gae_s": advantaged - collected,
             "time/update_s": done - advantaged,
             "next_tau": float(self.tau.tau),
+            "schedule_progress": self.clock.progress,
         }
         if stats["nonfinite_skipped_updates"]:
             tqdm.write(
@@ -417,6 +424,7 @@ class Trainer:
             {
                 **self._learning_state(),
                 "tau": float(self.tau.tau),
+                "schedule_clock": self.clock.state_dict(),
                 "iteration": self.iteration,
                 "frames": self.frames,
                 "config": config_dict(self.cfg),
@@ -431,6 +439,12 @@ class Trainer:
         self._restore_learning_state(payload, str(path))
         self.tau.set(payload["tau"])
         self.iteration, self.frames = payload["iteration"], payload["frames"]
+        # Checkpoints from before the adaptive clock ran a fixed schedule: its clock is the progress.
+        clock = payload.get("schedule_clock") or {"progress": self.progress(), "success": None}
+        try:
+            self.clock.load_state_dict(clock)
+        except (KeyError, TypeError, ValueError) as err:
+            raise CheckpointError(f"checkpoint {str(path)!r}: unreadable schedule_clock ({err!r})") from err
         self.history = payload.get("history", [])
         self.best = payload.get("validation_best")
 

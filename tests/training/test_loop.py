@@ -61,6 +61,32 @@ def test_checkpoint_resume_restores_parameters_and_counters(tmp_path):
     assert more.iteration == 3
 
 
+def test_adaptive_schedule_advances_tau_only_while_smoothed_success_holds(tmp_path):
+    over = ["iterations=4", "schedule=adaptive", "schedule.horizon=2", "schedule.smoothing=0.5"]
+    # An untrained protagonist at 40 steps rarely arrives: with min_success 1 the clock never runs.
+    held = Trainer(tiny_config(*over, "schedule.min_success=1.0"), tmp_path / "held")
+    held.run()
+    # Replays the clock's rule from the logged success rates: progress moves iff the average holds.
+    average, progress = None, 0
+    for row in held.history:
+        rate = row.get("success_rate")
+        if rate is not None:
+            average = rate if average is None else 0.5 * average + 0.5 * rate
+        progress += 1 if average is not None and average >= 1.0 else 0
+        assert row["schedule_progress"] == progress
+        assert row["next_tau"] == pytest.approx(min(progress / 2, 1.0))
+    perfect = all(r.get("success_rate") == 1.0 for r in held.history)
+    assert held.clock.progress < held.iteration == 4 or perfect
+    # Off (min_success 0), the same path is the fixed linear schedule: tau 1 after 2 iterations.
+    free = Trainer(tiny_config(*over, "schedule.min_success=0"), tmp_path / "free")
+    free.run()
+    assert [r["schedule_progress"] for r in free.history] == [1, 2, 3, 4] and float(free.tau.tau) == 1.0
+    # The clock travels with checkpoints.
+    ckpt = tmp_path / "held" / "checkpoints" / "last.pt"
+    resumed = Trainer(tiny_config(*over, "schedule.min_success=1.0", f"resume={ckpt}"), tmp_path / "again")
+    assert (resumed.clock.progress, resumed.clock.success) == (held.clock.progress, held.clock.success)
+
+
 def test_corrupt_or_mismatched_checkpoint_is_a_clear_error(tmp_path):
     bad = tmp_path / "bad.pt"
     bad.write_bytes(b"not a checkpoint")
