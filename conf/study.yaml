@@ -25,7 +25,7 @@ sweep:                      # parameter -> values (max_speed m/s, side m, rho2 1
 parameters: [max_speed, side, rho2, tau]   # which sweeps to run
 # -- best_response: fresh adversaries trained against each frozen controller, then evaluated
 #   navrl-study best_response "controllers=[navrl_sigmoid,cadrl,orca,straight]" \
-#     "scenarios=[chasing,blocking,crossing]" adversary_policy=navrl_sigmoid best_response.frames=150000
+#     "scenarios=[chasing,blocking,crossing]" adversary_policy=suite/cotrained_sigmoid best_response.frames=150000
 best_response:
   frames: 200000            # training frames per (controller, seed), rounded up to whole iterations
   seeds: [0]                # the same seeds (adversary initialisation, env layouts) for every controller

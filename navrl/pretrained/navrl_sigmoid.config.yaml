@@ -14,6 +14,11 @@ env:
     n_beams: 360
     max_range: 3.5
     n_frames: 3
+    noise_std: 0.0
+    dropout: 0.0
+    cull: true
+    cull_compiled_min_pairs: 20480
+    cull_eager_min_pairs: 384
   aggressiveness:
     max_speed:
     - 0.0
@@ -37,6 +42,29 @@ env:
   adversary_crash: remove
   check_actions: true
   compile: true
+  tune_allocator: true
+  adversary_neighbors: null
+  opponents:
+    scripted_fraction: 0.5
+    strategies:
+    - pursuit
+    - lead
+    - blocker
+    - walker
+    tau_rehearsal: 0.25
+    pool_fraction: 0.2
+    pool_slots: 4
+    speed_scale:
+    - 0.6
+    - 1.0
+    lead_horizon: 3.0
+    guard_distance:
+    - 0.8
+    - 2.0
+    guard_spacing: 0.6
+    charge_radius: 1.0
+    arrive_gain: 1.5
+    post_tolerance: 0.15
 scenario:
   name: mixed
   layout: adversarial
@@ -64,7 +92,7 @@ scenario:
   wall_margin: 1.0
 schedule:
   name: sigmoid
-  horizon: 200.0
+  horizon: 400.0
   unit: iterations
   temperature: 1.0
   center: null
@@ -84,6 +112,9 @@ algo:
   max_grad_norm: 0.5
   normalize_advantage: true
   train_adversaries: true
+  adversary_lr_scale: 1.0
+  adversary_train_until: 1.0
+  max_nonfinite_updates: 10
 model:
   conv_channels: 32
   conv1_kernel: 5
@@ -99,18 +130,58 @@ model:
   adversary_hidden: 128
   adversary_layers: 2
   precision: fp32
+  privileged_critic: true
 collector:
+  kind: local
   workers: 1
   envs_per_worker: 64
   device: cpu
+  launcher: mp
+  backend: gloo
+  tcp_port: 10003
+  slurm:
+    partition: cpu
+    timeout_min: 60
+    cpus_per_task: 8
+    gpus_per_node: 0
+    mem_gb: 16
 logger:
   backend: csv
   project: navrl
   log_every: 1
-name: navrl_sigmoid
-seed: 0
-iterations: 300
+name: pool_s2
+seed: 2
+iterations: 600
 checkpoint_every: 10
 eval_episodes: 200
-resume: null
+resume: /work/runs/s11/pool_s2/checkpoints/last.pt
 threads: 0
+train_device: cpu
+validation:
+  every: 25
+  start_tau: 1.0
+  opponents:
+  - pursuit
+  - lead
+  - blocker
+  - still
+  max_speed: 1.0
+  episodes: 48
+  scenes:
+  - swap6
+  - circle
+  scene_navigators: 8
+  scene_episodes: 32
+  scene_jitter: 0.1
+  time_limit: 25.0
+  scene_time_limit: 60.0
+  seed: 31337
+scene_rows:
+  envs: 8
+  layout: random
+  navigators: 6
+  wall_margin: 6.0
+  horizon: 64
+  loss_weight: 0.5
+pool:
+  every: 50

@@ -1,5 +1,12 @@
-- experiment=tuned
+- seed=2
+- name=pool_s2
+- experiment=robust_long
 - schedule=sigmoid
-- iterations=300
-- schedule.horizon=200
-- name=navrl_sigmoid
+- env.opponents.strategies=[pursuit,lead,blocker,walker]
+- env.opponents.scripted_fraction=0.5
+- scene_rows.envs=8
+- scene_rows.loss_weight=0.5
+- env.opponents.pool_fraction=0.2
+- env.opponents.pool_slots=4
+- pool.every=50
+- resume=/work/runs/s11/pool_s2/checkpoints/last.pt

@@ -106,16 +106,18 @@ def test_the_config_layer_imports_nothing_above_it():
     assert out.returncode == 0, out.stdout + out.stderr[-2000:]
 
 
-def test_shipped_robust_long_is_what_its_documented_command_composes():
+@pytest.mark.parametrize("name", ["navrl_robust_long", "navrl_sigmoid"])
+def test_shipped_robust_long_is_what_its_documented_command_composes(name):
     """navrl/pretrained/README.md: `navrl-train experiment=robust_long schedule=sigmoid seed=2`
-    reproduces navrl_robust_long; its shipped config (the run's resolved one) must be that
-    command's, but for the run's name and its resume path."""
+    reproduces navrl_robust_long (shipped as navrl_sigmoid too, the median sigmoid seed); its
+    shipped config (the run's resolved one) must be that command's, but for the run's name and
+    its resume path."""
     import dataclasses
 
     from navrl.config import to_train_config
     from navrl.training.pretrained import load_policy
 
-    _, shipped = load_policy("navrl_robust_long")
+    _, shipped = load_policy(name)
     composed = to_train_config(load("train.yaml", ["experiment=robust_long", "schedule=sigmoid", "seed=2"]))
     assert composed.env.opponents.pool_fraction == 0.2 and composed.scene_rows.envs == 8
     assert "walker" in composed.env.opponents.strategies
