@@ -1,0 +1,4 @@
+- experiment=robust
+- seed=2
+- schedule=sigmoid
+- algo.adversary_train_until=0.75
