@@ -1,6 +1,9 @@
 # Adaptive path-following (issue 11): the linear path over `horizon` iterations, whose clock
 # advances only while the protagonist's smoothed training success rate is >= min_success; tau
-# waits where the protagonist falls behind and moves on once it keeps up again.
+# waits where the protagonist falls behind and moves on once it keeps up again. The clock also
+# waits at tau = 0 until the protagonist first holds min_success (49 iterations in
+# experiment=robust, seed 0), so tau lags a fixed schedule by at least that much: leave room for it
+# in `horizon` (the session-21 screen used horizon 100 of 300 iterations).
 defaults:
   - schedule_schema
   - _self_
