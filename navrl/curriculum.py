@@ -71,27 +71,36 @@ class PathClock:
     success falls below ``min_success``, so tau waits at a level the protagonist still holds and
     moves on once it holds it again. ``min_success`` 0 is the fixed schedule (the clock always runs).
     ``smoothing`` is the weight of the past in the success's exponential moving average.
+    ``min_pace`` is the share of each step the clock still adds while the protagonist is behind: a
+    deadline, so the path ends by horizon / min_pace at the latest even where training success never
+    reaches the threshold (0: the clock waits as long as it takes; 1: the fixed schedule).
     """
 
     min_success: float = 0.0
     smoothing: float = 0.9
     progress: float = 0.0
     success: float | None = field(default=None)  # the smoothed success; None before any episode
+    min_pace: float = 0.0
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.min_success <= 1.0:
             raise ValueError(f"invalid schedule min_success={self.min_success!r}: allowed [0, 1]")
         if not 0.0 <= self.smoothing < 1.0:
             raise ValueError(f"invalid schedule smoothing={self.smoothing!r}: allowed [0, 1)")
+        if not 0.0 <= self.min_pace <= 1.0:
+            raise ValueError(f"invalid schedule min_pace={self.min_pace!r}: allowed [0, 1]")
 
     def advance(self, step: float, success: float | None) -> float:
         """Folds this iteration's success rate (None: no episode ended) into the average, then adds
-        ``step`` (iterations or frames) when the average is >= min_success; returns the progress."""
+        ``step`` (iterations or frames) when the average is >= min_success, else ``min_pace * step``;
+        returns the progress."""
         if success is not None and math.isfinite(success):
             prev = self.success
             self.success = success if prev is None else self.smoothing * prev + (1 - self.smoothing) * success
         if self.min_success <= 0 or (self.success is not None and self.success >= self.min_success):
             self.progress += float(step)
+        else:
+            self.progress += self.min_pace * float(step)
         return self.progress
 
     def state_dict(self) -> dict[str, float | None]:

@@ -62,6 +62,17 @@ def test_path_clock_stops_while_smoothed_success_is_below_threshold():
     assert s(clock.progress) == pytest.approx(0.5)
 
 
+def test_path_clock_min_pace_is_a_deadline_while_behind():
+    # Never at the threshold: a clock with min_pace 0.25 still covers a 10-iteration path in 40.
+    clock = PathClock(min_success=0.9, smoothing=0.0, min_pace=0.25)
+    progress = [clock.advance(1, 0.1) for _ in range(40)]
+    assert progress[0] == pytest.approx(0.25) and progress[-1] == pytest.approx(10.0)
+    assert Schedule("linear", horizon=10)(progress[-1]) == pytest.approx(1.0)
+    assert clock.advance(1, 0.95) == pytest.approx(11.0)  # held again: the full step
+    with pytest.raises(ValueError, match=r"min_pace=2.*\[0, 1\]"):
+        PathClock(min_pace=2)
+
+
 def test_path_clock_off_is_the_fixed_schedule_and_checkpoints_round_trip():
     clock = PathClock()  # min_success 0: always runs, whatever the success
     assert [clock.advance(1, x) for x in (0.0, None, 0.0)] == [1, 2, 3]

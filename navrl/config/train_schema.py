@@ -60,6 +60,9 @@ class ScheduleConfig:
     # this, so tau waits where the protagonist falls behind. 0: the clock always runs (fixed schedule).
     min_success: float = 0.0
     smoothing: float = 0.9
+    # The share of each step the adaptive clock still adds while the protagonist is behind (a
+    # deadline: tau reaches 1 by horizon / min_pace at the latest). 0: it waits as long as it takes.
+    min_pace: float = 0.0
 
 
 @dataclass
@@ -333,6 +336,8 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
         fail("schedule.min_success", s.min_success, "[0, 1] (0: a fixed schedule)")
     if not 0 <= s.smoothing < 1:
         fail("schedule.smoothing", s.smoothing, "[0, 1)")
+    if not 0 <= s.min_pace <= 1:
+        fail("schedule.min_pace", s.min_pace, "[0, 1] (0: the adaptive clock waits as long as it takes)")
     a = cfg.algo
     for key, value, low in (
         ("horizon", a.horizon, 1),

@@ -134,3 +134,12 @@ def test_robust_fast_is_robust_long_with_two_epochs():
     long = to_train_config(load("train.yaml", ["experiment=robust_long", "schedule=linear", "seed=1"]))
     assert (fast.algo.epochs, long.algo.epochs) == (2, 3)
     assert dataclasses.replace(fast, name=long.name, algo=long.algo) == long
+
+
+def test_adaptive_clock_keys_are_validated_at_load():
+    from navrl.config import to_train_config
+
+    cfg = to_train_config(load("train.yaml", ["schedule=adaptive", "schedule.min_pace=0.5"]))
+    assert (cfg.schedule.min_success, cfg.schedule.min_pace) == (0.5, 0.5)
+    with pytest.raises(ConfigError, match=r"schedule.min_pace=1.5.*\[0, 1\]"):
+        to_train_config(load("train.yaml", ["schedule=adaptive", "schedule.min_pace=1.5"]))

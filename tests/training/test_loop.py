@@ -63,8 +63,10 @@ def test_checkpoint_resume_restores_parameters_and_counters(tmp_path):
 
 def test_adaptive_schedule_advances_tau_only_while_smoothed_success_holds(tmp_path):
     over = ["iterations=4", "schedule=adaptive", "schedule.horizon=2", "schedule.smoothing=0.5"]
-    # An untrained protagonist at 40 steps rarely arrives: with min_success 1 the clock never runs.
-    held = Trainer(tiny_config(*over, "schedule.min_success=1.0"), tmp_path / "held")
+    # An untrained protagonist at 40 steps rarely arrives: with min_success 1 the clock only creeps
+    # at its deadline pace, min_pace 0.25 of an iteration each.
+    behind = ["schedule.min_success=1.0", "schedule.min_pace=0.25"]
+    held = Trainer(tiny_config(*over, *behind), tmp_path / "held")
     held.run()
     # Replays the clock's rule from the logged success rates: progress moves iff the average holds.
     average, progress = None, 0
@@ -72,8 +74,8 @@ def test_adaptive_schedule_advances_tau_only_while_smoothed_success_holds(tmp_pa
         rate = row.get("success_rate")
         if rate is not None:
             average = rate if average is None else 0.5 * average + 0.5 * rate
-        progress += 1 if average is not None and average >= 1.0 else 0
-        assert row["schedule_progress"] == progress
+        progress += 1 if average is not None and average >= 1.0 else 0.25
+        assert row["schedule_progress"] == pytest.approx(progress)
         assert row["next_tau"] == pytest.approx(min(progress / 2, 1.0))
     perfect = all(r.get("success_rate") == 1.0 for r in held.history)
     assert held.clock.progress < held.iteration == 4 or perfect
@@ -83,7 +85,7 @@ def test_adaptive_schedule_advances_tau_only_while_smoothed_success_holds(tmp_pa
     assert [r["schedule_progress"] for r in free.history] == [1, 2, 3, 4] and float(free.tau.tau) == 1.0
     # The clock travels with checkpoints.
     ckpt = tmp_path / "held" / "checkpoints" / "last.pt"
-    resumed = Trainer(tiny_config(*over, "schedule.min_success=1.0", f"resume={ckpt}"), tmp_path / "again")
+    resumed = Trainer(tiny_config(*over, *behind, f"resume={ckpt}"), tmp_path / "again")
     assert (resumed.clock.progress, resumed.clock.success) == (held.clock.progress, held.clock.success)
 
 
