@@ -1,0 +1,4 @@
+- experiment=robust
+- seed=2
+- schedule=adaptive
+- schedule.horizon=100
