@@ -1,0 +1,5 @@
+- experiment=robust
+- seed=0
+- schedule=adaptive
+- schedule.horizon=100
+- schedule.min_pace=0.5
