@@ -16,5 +16,5 @@ smoothing: 0.9
 # The share of each iteration the clock still adds while the protagonist is behind: a deadline (tau
 # reaches 1 by horizon / min_pace at the latest). The session-21 screen ran with 0 (wait as long as
 # it takes) and stalled at tau 0.88-0.97 on its 3 seeds. With 0.5 (session 23, one seed), training
-# success held 0.5 on only 15 of 300 iterations, so the clock became a ~190-iteration linear ramp.
+# success held 0.5 on only 14 of 300 iterations, so the clock became a ~190-iteration linear ramp.
 min_pace: 0.0
