@@ -78,9 +78,9 @@ class PathClock:
 
     min_success: float = 0.0
     smoothing: float = 0.9
+    min_pace: float = 0.0
     progress: float = 0.0
     success: float | None = field(default=None)  # the smoothed success; None before any episode
-    min_pace: float = 0.0
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.min_success <= 1.0:

@@ -68,7 +68,8 @@ def test_adaptive_schedule_advances_tau_only_while_smoothed_success_holds(tmp_pa
     behind = ["schedule.min_success=1.0", "schedule.min_pace=0.25"]
     held = Trainer(tiny_config(*over, *behind), tmp_path / "held")
     held.run()
-    # Replays the clock's rule from the logged success rates: progress moves iff the average holds.
+    # Replays the clock's rule from the logged success rates: a full iteration while the average
+    # holds, min_pace of one otherwise.
     average, progress = None, 0
     for row in held.history:
         rate = row.get("success_rate")
