@@ -48,6 +48,7 @@ rewards:
   adversary_closing_weight: 2.5
   adversary_hit_reward: 15.0
   blocking_progress_weight: 2.5
+  time_weight: 0.0   # reward per second under way, <= 0 (not in the paper; -0.5: waiting 20 s costs -10)
 # Who drives a training row's adversaries (navrl/game/scripted.py). Both fractions 0: the learned
 # adversaries everywhere and the curriculum's tau in every row (the paper's game).
 opponents:

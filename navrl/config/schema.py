@@ -161,6 +161,9 @@ class RewardConfig:
     adversary_closing_weight: float = 2.5
     adversary_hit_reward: float = 15.0
     blocking_progress_weight: float = 2.5
+    # Reward per second a navigator is under way, <= 0 (not in the paper, whose timeout costs nothing):
+    # makes waiting out a crowd until the time limit cost what the evaluation counts it as, a failure.
+    time_weight: float = 0.0
 
 
 ADVERSARY_CRASH_RULES = ("remove", "end_row")
@@ -367,6 +370,7 @@ def validate_env(cfg: EnvConfig, prefix: str = "env") -> None:
     _check_range(f"{prefix}.rewards.goal_radius", cfg.rewards.goal_radius, 0.0, low_open=True)
     validate_opponents(cfg.opponents, f"{prefix}.opponents")
     _check_range(f"{prefix}.rewards.angular_threshold", cfg.rewards.angular_threshold, 0.0)
+    _check_range(f"{prefix}.rewards.time_weight", cfg.rewards.time_weight, -math.inf, 0.0)
 
 
 def validate_opponents(cfg: OpponentConfig, prefix: str = "env.opponents") -> None:

@@ -114,7 +114,7 @@ class GameDynamics(nn.Module):
         contacts = self.world.contacts(new_pose, half, present)
         collided = (contacts.agents[:, :k].any(-1) | contacts.static[:, :k]) & nav_active
         new_goal_dist = torch.linalg.vector_norm(new_pose[:, :k, :2] - goal, dim=-1)
-        terms = navigator_reward_terms(goal_dist, new_goal_dist, collided, nav_vel[..., 1], ec.rewards)
+        terms = navigator_reward_terms(goal_dist, new_goal_dist, collided, nav_vel[..., 1], ec.rewards, ec.dt)
         nav_info = {name: t * nav_active for name, t in terms.items()}
         arrived = (new_goal_dist < ec.rewards.goal_radius) & nav_active
         nav_info["arrived"], nav_info["collided"] = arrived, collided

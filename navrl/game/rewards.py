@@ -10,7 +10,7 @@ from torch import Tensor
 
 from navrl.config.schema import RewardConfig
 
-NAVIGATOR_TERMS = ("progress", "goal", "collision", "angular")
+NAVIGATOR_TERMS = ("progress", "goal", "collision", "angular", "time")
 ADVERSARY_TERMS = ("closing", "hit", "protagonist_progress")
 
 
@@ -20,15 +20,18 @@ def navigator_reward_terms(
     collided: Tensor,
     omega: Tensor,
     cfg: RewardConfig,
+    dt: float,
 ) -> dict[str, Tensor]:
     """Navigator terms ``[*B, K]``: r_d = w_d (d_prev - d), r_g = 15 [d < 0.5], r_c = -15 [collision],
-    r_w = w_omega |omega| [|omega| > 1.05] (distances m, omega rad/s)."""
+    r_w = w_omega |omega| [|omega| > 1.05] (distances m, omega rad/s), and r_t = w_t dt per step
+    under way (``time_weight`` 1/s; 0 in the paper, so the term is off by default)."""
     reached = goal_distance < cfg.goal_radius
     return {
         "progress": cfg.progress_weight * (prev_goal_distance - goal_distance),
         "goal": cfg.goal_reward * reached.to(goal_distance.dtype),
         "collision": cfg.collision_reward * collided.to(goal_distance.dtype),
         "angular": cfg.angular_weight * omega.abs() * (omega.abs() > cfg.angular_threshold),
+        "time": torch.full_like(goal_distance, cfg.time_weight * dt),
     }
 
 

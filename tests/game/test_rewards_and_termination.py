@@ -20,11 +20,14 @@ def test_navigator_terms_match_formulas():
     now = torch.tensor([[2.9, 0.45, 2.05, 2.0]])
     collided = torch.tensor([[False, False, True, False]])
     omega = torch.tensor([[0.5, 1.0, -1.2, 1.06]])
-    t = navigator_reward_terms(prev, now, collided, omega, cfg)
+    t = navigator_reward_terms(prev, now, collided, omega, cfg, DT)
     assert torch.allclose(t["progress"], 2.5 * (prev - now))
     assert t["goal"].tolist() == [[0.0, 15.0, 0.0, 0.0]]
     assert t["collision"].tolist() == [[0.0, 0.0, -15.0, 0.0]]
     assert torch.allclose(t["angular"], torch.tensor([[0.0, 0.0, -0.12, -0.106]]))
+    assert t["time"].tolist() == [[0.0] * 4]  # the paper has no time term
+    timed = navigator_reward_terms(prev, now, collided, omega, RewardConfig(time_weight=-0.5), DT)
+    assert torch.allclose(timed["time"], torch.full((1, 4), -0.05))
 
 
 def test_adversary_terms_match_formulas():
@@ -120,6 +123,21 @@ def test_crashed_adversaries_leave_the_world_and_the_robot_goes_on():
         nxt2 = act(env, nxt2, [1.0, 0.0], [0.0, 0.0])
         assert not nxt2["navigator", "info", "collided"].item()
     assert nxt2["state", "pose"][0, 0, 0].item() > 1.5
+
+
+def test_time_weight_costs_each_step_under_way_and_nothing_after(far_adversaries):
+    env = make_env("chasing", num_envs=1, seed=0, **{"env.rewards.time_weight": -0.5})
+    td = place(env, [[0.0, 0.0, 0.0], *far_adversaries], [[5.0, 0.0]])
+    nxt = act(env, td, [0.0, 0.0])  # standing still: no progress, only the time cost
+    assert nxt["navigator", "reward"].item() == pytest.approx(-0.5 * DT, abs=1e-6)
+    assert nxt["navigator", "info", "time"].item() == pytest.approx(-0.05, abs=1e-6)
+    nxt = act(env, td, [1.0, 0.0])
+    assert nxt["navigator", "reward"].item() == pytest.approx(2.5 * DT - 0.5 * DT, abs=1e-5)
+
+
+def test_positive_time_weight_is_refused_naming_the_key():
+    with pytest.raises(ConfigError, match=r"env\.rewards\.time_weight.*\[-inf, 0\.0\]"):
+        make_env("chasing", num_envs=1, **{"env.rewards.time_weight": 0.1})
 
 
 def test_invalid_adversary_crash_rule_names_the_key():

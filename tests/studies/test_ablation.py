@@ -164,6 +164,7 @@ def test_every_ablation_row_composes_validates_and_keeps_the_frame_budget(row):
         "adversary_slow": ("algo.adversary_lr_scale", 0.25),
         "adversary_freeze": ("algo.adversary_train_until", 0.75),
         "adaptive_schedule": ("schedule.min_success", 0.5),
+        "time_penalty": ("env.rewards.time_weight", -0.5),
     }
     key, value = expected[row]
     node = cfg
