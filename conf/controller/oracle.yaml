@@ -14,3 +14,4 @@ collision_cost: 100.0
 progress_weight: 1.0     # per m of progress towards the goal over the horizon
 margin: 0.3              # m of clearance below which ...
 clearance_weight: 2.0    # ... each m costs this much per s
+sensing: full            # full: every adversary; lidar_range: only those within env.lidar.max_range

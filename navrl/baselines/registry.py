@@ -72,6 +72,9 @@ CONTROLLERS: dict[str, ControllerSpec] = {
     ),
     "cadrl": ControllerSpec(CADRLConfig, validate_cadrl, _cadrl),
     "oracle": ControllerSpec(OracleConfig, validate_oracle, _oracle),
+    "oracle_lidar_range": ControllerSpec(
+        OracleConfig, validate_oracle, _oracle, {"name": "oracle_lidar_range", "sensing": "lidar_range"}
+    ),
 }
 
 
@@ -106,7 +109,8 @@ def controller_config(name: str, **options: Any) -> Any:
 def make_controller(name: str, game_cfg: GameConfig | EnvConfig, **options: Any) -> TensorDictModuleBase:
     """A TensorDictModule writing ``("navigator", "action")`` ``[*B, K, 2]`` (v m/s, omega rad/s).
 
-    ``name``: straight, orca, orca_authors, cadrl, oracle (a privileged planner: a ceiling).
+    ``name``: straight, orca, orca_authors, cadrl, oracle (a privileged planner: a ceiling),
+    oracle_lidar_range (the same planner seeing adversaries only within the LIDAR's range).
     ``game_cfg``: the env's GameConfig (or its EnvConfig), for dt and command limits.
     ``options``: that controller's config keys.
     """

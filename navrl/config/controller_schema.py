@@ -38,6 +38,9 @@ class OracleConfig:
     at their true v_max, or constant velocity) and keeps the command whose worst model is best:
     a collision costs ``collision_cost`` (earlier is worse), progress to the goal earns
     ``progress_weight`` per m, and clearance below ``margin`` m costs ``clearance_weight`` per m.
+    ``sensing``: ``full`` plans against every adversary wherever it is; ``lidar_range`` only against
+    those with a corner within the LIDAR's range (env.lidar.max_range) of the robot (occlusion
+    ignored): the ceiling for a robot that sees no farther than its LIDAR.
     """
 
     name: str = "oracle"
@@ -50,6 +53,10 @@ class OracleConfig:
     progress_weight: float = 1.0
     margin: float = 0.3
     clearance_weight: float = 2.0
+    sensing: str = "full"
+
+
+ORACLE_SENSING = ("full", "lidar_range")
 
 
 @dataclass
@@ -125,6 +132,8 @@ def validate_oracle(cfg: OracleConfig, prefix: str = "controller") -> OracleConf
         _positive(prefix, name, getattr(cfg, name), zero=True)
     if not cfg.models or any(m not in ORACLE_MODELS for m in cfg.models):
         fail(f"{prefix}.models", cfg.models, f"a non-empty subset of {list(ORACLE_MODELS)}")
+    if cfg.sensing not in ORACLE_SENSING:
+        fail(f"{prefix}.sensing", cfg.sensing, f"one of {list(ORACLE_SENSING)}")
     return cfg
 
 

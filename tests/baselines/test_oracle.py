@@ -34,6 +34,27 @@ def _head_on(controller: str, steps: int = 40) -> bool:
 def test_straight_is_hit_and_the_oracle_dodges():
     assert _head_on("straight")
     assert not _head_on("oracle")
+    assert not _head_on("oracle_lidar_range")  # the interceptor starts 3.3 m away: within range
+
+
+def test_the_lidar_range_oracle_plans_only_against_adversaries_within_range(monkeypatch):
+    from navrl.baselines.oracle import OraclePlanner
+
+    env = make_env("chasing", num_envs=1, **{"scenario.n_adversaries": 2, "scenario.tau": 0.0})
+    # Squares of half size 0.05 (tau 0): corners 2.93 m and 4.93 m away; the range is 3.5 m.
+    td = place(env, [[0.0, 0.0, 0.0], [3.0, 0.0, math.pi], [-5.0, 0.0, 0.0]], [[6.0, 0.0]])
+    seen = {}
+    cost = OraclePlanner._cost
+
+    def spy(self, model, pose, velocity, goal, half, tau, present):
+        seen[self.cfg.sensing] = present.clone()
+        return cost(self, model, pose, velocity, goal, half, tau, present)
+
+    monkeypatch.setattr(OraclePlanner, "_cost", spy)
+    make_controller("oracle", env.cfg)(td.clone())
+    make_controller("oracle_lidar_range", env.cfg)(td.clone())
+    assert seen["full"].tolist() == [[True, True, True]]
+    assert seen["lidar_range"].tolist() == [[True, True, False]]
 
 
 def test_oracle_options_are_validated():
@@ -42,6 +63,8 @@ def test_oracle_options_are_validated():
         controller_config("oracle", models=["telepathy"])
     with pytest.raises(ConfigError, match=r"controller\.n_speeds"):
         controller_config("oracle", n_speeds=0)
+    with pytest.raises(ConfigError, match=r"controller\.sensing='xray'.*lidar_range"):
+        controller_config("oracle", sensing="xray")
 
 
 def test_oracle_refuses_rows_without_adversaries():

@@ -15,17 +15,18 @@ from navrl.config.schema import GameConfig
 
 
 def test_names():
-    assert available_controllers() == ["cadrl", "oracle", "orca", "orca_authors", "straight"]
+    names = ["cadrl", "oracle", "oracle_lidar_range", "orca", "orca_authors", "straight"]
+    assert available_controllers() == names
 
 
 def test_unknown_name_lists_the_available_ones():
     with pytest.raises(
-        ValueError, match=r"unknown controller 'rvo'.*cadrl, oracle, orca, orca_authors, straight"
+        ValueError, match=r"unknown controller 'rvo'.*cadrl, oracle, oracle_lidar_range, orca, orca_authors"
     ):
         make_controller("rvo", GameConfig())
 
 
-@pytest.mark.parametrize("name", ["straight", "orca", "orca_authors", "cadrl", "oracle"])
+@pytest.mark.parametrize("name", sorted(CONTROLLERS))
 def test_each_name_builds_a_module_writing_the_navigator_action(name):
     ctrl = make_controller(name, GameConfig())
     assert isinstance(ctrl, TensorDictModuleBase)
