@@ -54,6 +54,16 @@ scene_rows:
 pool:
   every: 50           # iterations between snapshots (the oldest of env.opponents.pool_slots goes)
 
+# Imitation of a teacher controller on the navigator's own rows (DAgger-style): the teacher (e.g.
+# the privileged `oracle` planner) labels each collected state with its command, and the actor's
+# deterministic command is pulled towards it (squared error, each dim scaled by its range) with a
+# weight that decays linearly from `weight` to 0 over the first `until` of the iterations. The
+# actor still reads only LIDAR, goal and velocity. null: off.
+teacher:
+  controller: null    # a navrl-eval controller: oracle, oracle_lidar_range, cadrl, orca, ...
+  weight: 1.0
+  until: 0.5
+
 hydra:
   run:
     dir: outputs/${name}/${now:%Y-%m-%d_%H-%M-%S}

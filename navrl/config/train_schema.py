@@ -183,6 +183,24 @@ class PoolConfig:
 
 
 @dataclass
+class TeacherConfig:
+    """Imitation of a teacher controller on the navigator's own rows (DAgger-style: the teacher
+    labels the states the learner visits). Each iteration the teacher, e.g. the privileged
+    ``oracle`` planner, reads the collected rows' ``("state", ...)`` keys and writes the command it
+    would have given; the navigator actor's deterministic command (the one navrl-eval runs) is
+    pulled towards it by a squared error, added to PPO's loss with a weight that decays linearly
+    to 0. The actor still sees only LIDAR, goal and velocity: the teacher is never deployed."""
+
+    # A navrl-eval controller name (oracle, oracle_lidar_range, cadrl, orca, ...); null: off.
+    controller: str | None = None
+    # Of the imitation loss (mean squared command error, each command dim scaled by its range)
+    # at iteration 0, against PPO's loss of weight 1.
+    weight: float = 1.0
+    # Fraction of the iterations over which the weight decays to 0 (1: to the last iteration).
+    until: float = 0.5
+
+
+@dataclass
 class TrainConfig:
     """A whole training run: game, model, algorithm, curriculum, collection, logging."""
 
@@ -196,6 +214,7 @@ class TrainConfig:
     validation: ValidationConfig = field(default_factory=ValidationConfig)
     scene_rows: SceneRowsConfig = field(default_factory=SceneRowsConfig)
     pool: PoolConfig = field(default_factory=PoolConfig)
+    teacher: TeacherConfig = field(default_factory=TeacherConfig)
     name: str = "default"
     seed: int = 0
     iterations: int = 100
@@ -381,7 +400,27 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
     validate_validation(cfg.validation)
     validate_scene_rows(cfg)
     validate_pool(cfg)
+    validate_teacher(cfg)
     return cfg
+
+
+def validate_teacher(cfg: TrainConfig) -> None:
+    """Checks ``teacher.*`` (the controller's name is checked where it is built, by navrl-train)."""
+    t = cfg.teacher
+    if not (math.isfinite(t.weight) and t.weight >= 0):
+        fail("teacher.weight", t.weight, "[0, inf) (0: off)")
+    if not 0 < t.until <= 1:
+        fail("teacher.until", t.until, "(0, 1] (a fraction of the iterations)")
+    if t.controller is None:
+        return
+    if not isinstance(t.controller, str) or not t.controller:
+        fail("teacher.controller", t.controller, "a controller name (oracle, cadrl, orca, ...) or null")
+    if not (cfg.scenario.layout == "adversarial" and cfg.scenario.n_adversaries > 0):
+        fail(
+            "teacher.controller",
+            t.controller,
+            "null unless the scenario has adversaries (the teachers command the game's protagonist)",
+        )
 
 
 def validate_pool(cfg: TrainConfig) -> None:

@@ -15,7 +15,7 @@ from omegaconf import OmegaConf
 from tensordict.nn import TensorDictModuleBase, TensorDictSequential
 from tqdm import tqdm
 
-from navrl.config.schema import PARADIGMS
+from navrl.config.schema import PARADIGMS, fail
 from navrl.config.train_schema import TrainConfig, resolve_device, validate_train
 from navrl.curriculum import PathClock, Schedule
 from navrl.game import NavigationGame
@@ -36,7 +36,7 @@ from navrl.training.loggers import make_logger
 from navrl.training.metrics import batch_metrics
 from navrl.training.plots import plot_training_curves
 from navrl.training.pool import AdversaryPool
-from navrl.training.ppo import PPOLearner, UpdateAbandoned
+from navrl.training.ppo import TEACHER_KEY, PPOLearner, UpdateAbandoned
 from navrl.training.signals import StopRequest
 from navrl.training.validation import Validator, placed_scene
 
@@ -55,6 +55,10 @@ class Trainer:
     learned actor in the mode it is evaluated in). It then drives the navigator unchanged: there is
     no navigator critic, loss or optimiser, and only freshly initialised adversaries learn (their
     best response to it; navrl/studies/best_response.py).
+
+    ``teacher``: the controller named by ``cfg.teacher.controller`` (any TensorDictModule writing
+    ``("navigator", "action")`` from the collected keys, built by the caller: navrl-train builds it
+    from navrl.baselines). It labels every collected batch for the navigator's imitation term.
     """
 
     def __init__(
@@ -62,6 +66,7 @@ class Trainer:
         cfg: TrainConfig,
         run_dir: str | Path = ".",
         frozen_navigator: TensorDictModuleBase | None = None,
+        teacher: TensorDictModuleBase | None = None,
     ) -> None:
         self.cfg = validate_train(cfg)
         self.run_dir = Path(run_dir)
@@ -71,11 +76,20 @@ class Trainer:
         torch.manual_seed(cfg.seed)
         self.generator = torch.Generator().manual_seed(cfg.seed)
         self.device = torch.device(resolve_device(cfg.train_device))
+        if (teacher is None) != (cfg.teacher.controller is None):
+            fail(
+                "teacher.controller",
+                cfg.teacher.controller,
+                "a name exactly when the Trainer is given the teacher module (navrl-train builds it)",
+            )
+        self.teacher = teacher.to(self.device) if teacher is not None else None
         game = cfg.game()
         probe = NavigationGame(dataclasses.replace(game, num_envs=1), device=self.device)
         obs, act = probe.full_observation_spec, probe.full_action_spec
         self.adversarial = probe.n_adversaries > 0
         self.frozen = frozen_navigator is not None
+        if self.frozen and self.teacher is not None:
+            fail("teacher.controller", cfg.teacher.controller, "null with a frozen navigator")
         if self.frozen and not (self.adversarial and cfg.algo.train_adversaries):
             raise ValueError(
                 "a frozen navigator needs adversaries to train: an adversarial scenario and"
@@ -237,6 +251,11 @@ class Trainer:
         self.learner.adversaries_frozen = self.iteration >= cfg.algo.adversary_train_until * cfg.iterations
         stats |= self.learner.compute_advantages(data, scene)
         advantaged = time.perf_counter()
+        self.learner.teacher_weight = self.teacher_weight()
+        if self.teacher is not None and self.learner.teacher_weight > 0:
+            self._label_with_teacher(data)
+            stats["teacher_weight"] = self.learner.teacher_weight
+        labelled = time.perf_counter()
         # What to go back to if a stop lands mid-update (a few MB; nothing to keep without a stop).
         before = None if stop is None else copy.deepcopy(self._learning_state())
         should_stop = None if stop is None else (lambda: stop.requested)
@@ -263,7 +282,8 @@ class Trainer:
             "frames_per_s": frames / wall,
             "time/collect_s": collected - tick,
             "time/gae_s": advantaged - collected,
-            "time/update_s": done - advantaged,
+            "time/teacher_s": labelled - advantaged,
+            "time/update_s": done - labelled,
             "next_tau": float(self.tau.tau),
             "schedule_progress": self.clock.progress,
         }
@@ -283,6 +303,22 @@ class Trainer:
             success=f"{stats.get('success_rate', float('nan')):.2f}",
         )
         return True
+
+    def teacher_weight(self) -> float:
+        """The imitation term's weight this iteration: ``teacher.weight`` decaying linearly to 0 at
+        ``teacher.until`` of the iterations (0 without a teacher)."""
+        t = self.cfg.teacher
+        if self.teacher is None:
+            return 0.0
+        return t.weight * max(0.0, 1.0 - self.iteration / (t.until * self.cfg.iterations))
+
+    @torch.no_grad()
+    def _label_with_teacher(self, data) -> None:
+        """Writes the teacher's command for every sample of ``data`` ``[rows, time]`` at
+        ``TEACHER_KEY``, from the keys it reads (the collected state, not a new rollout)."""
+        flat = data.reshape(-1)
+        commands = self.teacher(flat.select(*self.teacher.in_keys)).get(("navigator", "action"))
+        data.set(TEACHER_KEY, commands.reshape(data.get(("navigator", "action")).shape))
 
     def _learning_state(self) -> dict[str, Any]:
         """What an update changes, in the checkpoint's format: module weights, optimiser states and

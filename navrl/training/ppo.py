@@ -23,6 +23,9 @@ from torchrl.objectives.value import GAE
 from navrl.config.train_schema import AlgoConfig
 from navrl.models.adversary import PerParadigm
 
+# The command a teacher controller gave on each collected navigator sample (TrainConfig.teacher).
+TEACHER_KEY = ("navigator", "teacher_action")
+
 
 def group_keys(group: str) -> dict[str, tuple[str, str]]:
     """The tensordict keys a group's loss and value estimator read and write."""
@@ -136,6 +139,9 @@ class PPOLearner:
         self.scene_weight = scene_weight
         # Set by the trainer once algo.adversary_train_until is reached: adversaries stop learning.
         self.adversaries_frozen = False
+        # Set by the trainer each iteration (TrainConfig.teacher): the weight of the navigator's
+        # imitation term on samples that carry TEACHER_KEY; 0: off.
+        self.teacher_weight = 0.0
         if navigator_actor is not None and navigator_critic is not None:
             scene_params = list(scene_critic.parameters()) if scene_critic is not None else []
             nav_params = [*navigator_actor.parameters(), *navigator_critic.parameters(), *scene_params]
@@ -314,6 +320,10 @@ class PPOLearner:
             for key in ("loss_objective", "loss_critic", "entropy", "kl_approx", "clip_fraction"):
                 if key in out.keys():
                     stats[f"{label}/{key}"] = float(out[key].detach().mean())
+            if name == "navigator" and self.teacher_weight > 0 and TEACHER_KEY in part.keys(True):
+                imitation = self.imitation_loss(learner.actor, part)
+                total = total + self.teacher_weight * imitation
+                stats[f"{label}/loss_imitation"] = float(imitation.detach())
         if total is None:
             return stats
         learner.optimizer.zero_grad(set_to_none=True)
@@ -339,6 +349,21 @@ class PPOLearner:
         self.nonfinite_in_a_row[name] = 0
         learner.optimizer.step()
         return stats
+
+    @staticmethod
+    def imitation_loss(actor: nn.Module, batch: TensorDictBase) -> torch.Tensor:
+        """Mean squared error between the actor's deterministic command (its squashed mean, what
+        navrl-eval runs) and ``TEACHER_KEY`` over the valid samples of ``batch``, each command dim
+        scaled by its range (so 1 is an error of the whole box); a scalar."""
+        dist = actor.get_dist(batch)
+        command = dist.deterministic_sample  # [*B, K, 2]
+        target = batch.get(TEACHER_KEY)
+        error = ((command - target) / (dist.high - dist.low)).pow(2).mean(-1, keepdim=True)
+        valid = batch.get(("navigator", "valid"), None)
+        if valid is None:
+            return error.mean()
+        valid = valid.expand_as(error)
+        return error[valid].mean() if bool(valid.any()) else error.sum() * 0.0
 
     def state_dict(self) -> dict:
         """Optimiser states per group (module weights are saved by the caller)."""

@@ -165,6 +165,7 @@ def test_every_ablation_row_composes_validates_and_keeps_the_frame_budget(row):
         "adversary_freeze": ("algo.adversary_train_until", 0.75),
         "adaptive_schedule": ("schedule.min_success", 0.5),
         "time_penalty": ("env.rewards.time_weight", -0.5),
+        "teacher": ("teacher.controller", "oracle_lidar_range"),
     }
     key, value = expected[row]
     node = cfg

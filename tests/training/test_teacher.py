@@ -1,0 +1,152 @@
+"""The teacher term (TrainConfig.teacher): the actor's command moves towards the teacher's."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+
+from navrl.baselines import make_controller
+from navrl.config.schema import ConfigError
+from navrl.training import Trainer
+from navrl.training.ppo import TEACHER_KEY, PPOLearner
+from tests.training.conftest import TINY, tiny_config
+
+# v, omega: near the corner of the navigator's command box, far from an untrained actor's centre.
+TARGET = (0.9, 0.8)
+
+
+class ConstantTeacher(TensorDictModuleBase):
+    """Commands TARGET (m/s, rad/s) for the protagonist of every row."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.in_keys = [("state", "pose")]
+        self.out_keys = [("navigator", "action")]
+
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        pose = td.get(("state", "pose"))
+        command = pose.new_tensor(TARGET).expand(*pose.shape[:-2], 1, 2)
+        td.set(("navigator", "action"), command)
+        return td
+
+
+def _command_error(trainer: Trainer) -> float:
+    """Mean |deterministic command - TARGET| over a fresh collected batch, per dim scaled by range."""
+    collector = trainer._collector(1)
+    try:
+        data = next(iter(collector))
+    finally:
+        collector.shutdown()
+    with torch.no_grad():
+        dist = trainer.modules["navigator_actor"].get_dist(data.reshape(-1))
+    target = torch.tensor(TARGET)
+    return float(((dist.deterministic_sample - target).abs() / (dist.high - dist.low)).mean())
+
+
+LEARN = ["iterations=3", "algo.lr=3e-3", "algo.entropy_coeff=0", "teacher.until=1.0"]
+
+
+def test_teacher_pulls_the_deterministic_command_towards_its_own(tmp_path):
+    taught = Trainer(
+        tiny_config(*LEARN, "teacher.controller=constant", "teacher.weight=20"),
+        tmp_path / "t",
+        teacher=ConstantTeacher(),
+    )
+    plain = Trainer(tiny_config(*LEARN), tmp_path / "p")
+    before = _command_error(taught)
+    taught.run()
+    plain.run()
+    after, untaught = _command_error(taught), _command_error(plain)
+    # An untrained actor commands the box's centre: about a third of the range away per dim.
+    assert before > 0.25
+    assert after < 0.5 * before, (before, after)
+    assert untaught > 0.8 * before, (before, untaught)
+    # The weight decays linearly to 0 at teacher.until x iterations (here the end of the run).
+    weights = [row["teacher_weight"] for row in taught.history]
+    assert weights == pytest.approx([20.0, 20.0 * 2 / 3, 20.0 / 3])
+    assert "teacher_weight" not in plain.history[0]
+    assert all(row["navigator/loss_imitation"] >= 0 for row in taught.history)
+    assert taught.history[-1]["navigator/loss_imitation"] < taught.history[0]["navigator/loss_imitation"]
+
+
+def test_imitation_loss_is_the_scaled_squared_error_over_valid_samples(tmp_path):
+    trainer = Trainer(tiny_config(), tmp_path)
+    collector = trainer._collector(1)
+    try:
+        data = next(iter(collector)).reshape(-1)[:10]
+    finally:
+        collector.shutdown()
+    actor = trainer.modules["navigator_actor"]
+    dist = actor.get_dist(data)
+    command = dist.deterministic_sample.detach()
+    span = dist.high - dist.low
+    # The teacher one full range above in v, agreeing in omega: error (1^2 + 0^2) / 2 per sample.
+    data.set(TEACHER_KEY, command + torch.stack([span[0], span[0] * 0], -1).expand_as(command))
+    valid = torch.zeros(10, 1, 1, dtype=torch.bool)
+    valid[:4] = True
+    data.set(("navigator", "valid"), valid)
+    assert float(PPOLearner.imitation_loss(actor, data)) == pytest.approx(0.5, rel=1e-5)
+    # Invalid samples (the robot had stopped) count for nothing, however wrong the teacher is.
+    data.get(TEACHER_KEY)[4:] += 100.0
+    assert float(PPOLearner.imitation_loss(actor, data)) == pytest.approx(0.5, rel=1e-5)
+
+
+@pytest.mark.timeout(300)
+def test_the_oracle_labels_the_collected_batch(tmp_path):
+    cfg = tiny_config("iterations=1", "teacher.controller=oracle", "teacher.weight=1")
+    trainer = Trainer(cfg, tmp_path, teacher=make_controller("oracle", cfg.game()))
+    trainer.run()
+    row = trainer.history[0]
+    assert row["teacher_weight"] == 1.0 and row["navigator/loss_imitation"] > 0
+    assert row["time/teacher_s"] > 0
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("teacher.weight=-1", "teacher.weight"),
+        ("teacher.weight=inf", "teacher.weight"),
+        ("teacher.until=0", "teacher.until"),
+        ("teacher.until=1.5", "teacher.until"),
+    ],
+)
+def test_invalid_teacher_settings_name_their_key(override, key):
+    with pytest.raises(ConfigError, match=key):
+        tiny_config(override)
+
+
+def test_a_teacher_needs_adversaries_and_a_module(tmp_path):
+    with pytest.raises(ConfigError, match=r"teacher\.controller"):
+        tiny_config("experiment=drlmaca", "teacher.controller=oracle")
+    with pytest.raises(ConfigError, match=r"teacher\.controller"):
+        Trainer(tiny_config("teacher.controller=oracle"), tmp_path)
+    with pytest.raises(ConfigError, match=r"teacher\.controller"):
+        Trainer(tiny_config(), tmp_path, teacher=ConstantTeacher())
+
+
+def test_cli_refuses_an_unknown_teacher_in_one_line(tmp_path):
+    env = {**os.environ, "WANDB_MODE": "offline"}
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "navrl.cli.train",
+            *TINY,
+            "teacher.controller=xray",
+            f"hydra.run.dir={tmp_path}",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=240,
+    )
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert lines[-1].startswith("navrl-train: invalid config value teacher.controller='xray'"), out.stderr
+    assert "oracle" in lines[-1] and "Traceback" not in out.stderr
