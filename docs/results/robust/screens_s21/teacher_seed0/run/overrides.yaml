@@ -1,0 +1,6 @@
+- experiment=robust
+- seed=0
+- schedule=sigmoid
+- teacher.controller=oracle_lidar_range
+- teacher.weight=1.0
+- teacher.until=0.75
