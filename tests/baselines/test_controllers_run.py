@@ -13,8 +13,8 @@ from tests.conftest import make_env
 @pytest.mark.parametrize("scenario", ["swap6", "chasing"])
 @pytest.mark.parametrize("name", available_controllers())
 def test_controller_writes_actions_within_limits(name, scenario):
-    if name == "oracle" and scenario == "swap6":
-        pytest.skip("the oracle plans against adversaries (tests/baselines/test_oracle.py)")
+    if name.startswith("oracle") and scenario == "swap6":
+        pytest.skip("the oracles plan against adversaries (tests/baselines/test_oracle.py)")
     env = make_env(scenario, num_envs=3)
     lim = env.cfg.env.limits
     ctrl = make_controller(name, env.cfg)
