@@ -61,6 +61,11 @@ class Schedule:
         return 1.0 / (1.0 + math.exp(-z)) if z > -700 else 0.0
 
 
+# How the adaptive clock decides that the protagonist keeps up: the level of its success, or its
+# learning progress (see PathClock).
+CLOCK_GATES = ("level", "progress")
+
+
 @dataclass
 class PathClock:
     """The adaptive path-following clock: the progress a schedule reads, advanced only while the
@@ -74,13 +79,23 @@ class PathClock:
     ``min_pace`` is the share of each step the clock still adds while the protagonist is behind: a
     deadline, so the path ends by horizon / min_pace at the latest even where training success never
     reaches the threshold (0: the clock waits as long as it takes; 1: the fixed schedule).
+
+    ``gate`` "progress" reads learning progress instead of the level of success: the clock runs
+    while the protagonist has settled at the current tau (its fast average, ``smoothing``, within
+    ``max_progress`` of a slow one, ``slow_smoothing``) and holds while success is still rising or
+    falling there, so tau moves on once training stops improving, wherever the game's own ceiling
+    sits; ``min_success`` is then unused. ``min_pace`` is its deadline too.
     """
 
     min_success: float = 0.0
     smoothing: float = 0.9
     min_pace: float = 0.0
+    gate: str = "level"
+    slow_smoothing: float = 0.98
+    max_progress: float = 0.05
     progress: float = 0.0
     success: float | None = field(default=None)  # the smoothed success; None before any episode
+    slow_success: float | None = field(default=None)  # the slow average (gate "progress")
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.min_success <= 1.0:
@@ -89,25 +104,49 @@ class PathClock:
             raise ValueError(f"invalid schedule smoothing={self.smoothing!r}: allowed [0, 1)")
         if not 0.0 <= self.min_pace <= 1.0:
             raise ValueError(f"invalid schedule min_pace={self.min_pace!r}: allowed [0, 1]")
+        if self.gate not in CLOCK_GATES:
+            raise ValueError(f"invalid schedule gate={self.gate!r}: allowed one of {list(CLOCK_GATES)}")
+        if self.gate == "progress" and not self.smoothing < self.slow_smoothing < 1.0:
+            raise ValueError(
+                f"invalid schedule slow_smoothing={self.slow_smoothing!r}: allowed (smoothing, 1)"
+            )
+        if not 0.0 <= self.max_progress <= 1.0:
+            raise ValueError(f"invalid schedule max_progress={self.max_progress!r}: allowed [0, 1]")
 
     def advance(self, step: float, success: float | None) -> float:
         """Folds this iteration's success rate (None: no episode ended) into the average, then adds
         ``step`` (iterations or frames) when the average is >= min_success, else ``min_pace * step``;
         returns the progress."""
         if success is not None and math.isfinite(success):
-            prev = self.success
-            self.success = success if prev is None else self.smoothing * prev + (1 - self.smoothing) * success
-        if self.min_success <= 0 or (self.success is not None and self.success >= self.min_success):
+            self.success = _average(self.success, success, self.smoothing)
+            self.slow_success = _average(self.slow_success, success, self.slow_smoothing)
+        if self._keeps_up():
             self.progress += float(step)
         else:
             self.progress += self.min_pace * float(step)
         return self.progress
 
+    def _keeps_up(self) -> bool:
+        """Whether the clock runs this step (see the class docstring)."""
+        if self.gate == "progress":
+            if self.success is None or self.slow_success is None:
+                return False
+            return abs(self.success - self.slow_success) <= self.max_progress
+        return self.min_success <= 0 or (self.success is not None and self.success >= self.min_success)
+
     def state_dict(self) -> dict[str, float | None]:
-        """What a checkpoint keeps: {"progress", "success"}."""
-        return {"progress": self.progress, "success": self.success}
+        """What a checkpoint keeps: {"progress", "success", "slow_success"}."""
+        return {"progress": self.progress, "success": self.success, "slow_success": self.slow_success}
 
     def load_state_dict(self, state: dict[str, float | None]) -> None:
-        """Restores :meth:`state_dict`'s output."""
+        """Restores :meth:`state_dict`'s output (checkpoints from before the progress gate carry no
+        slow average: it starts again from the next success)."""
         self.progress = float(state["progress"])
         self.success = None if state["success"] is None else float(state["success"])
+        slow = state.get("slow_success")
+        self.slow_success = None if slow is None else float(slow)
+
+
+def _average(previous: float | None, value: float, smoothing: float) -> float:
+    """Exponential moving average with weight ``smoothing`` on the past (the first value as is)."""
+    return value if previous is None else smoothing * previous + (1 - smoothing) * value

@@ -83,3 +83,46 @@ def test_path_clock_off_is_the_fixed_schedule_and_checkpoints_round_trip():
         PathClock(min_success=1.5)
     with pytest.raises(ValueError, match=r"smoothing=1.0.*\[0, 1\)"):
         PathClock(smoothing=1.0)
+
+
+def test_progress_gate_holds_while_success_rises_and_runs_once_it_settles():
+    clock = PathClock(gate="progress", smoothing=0.5, slow_smoothing=0.75, max_progress=0.05)
+    assert clock.advance(1, None) == 0  # no episode yet: no progress to read
+    assert clock.advance(1, 0.2) == 1  # both averages start at the first rate: settled
+    # Rising: fast 0.5*0.2 + 0.5*0.8 = 0.5, slow 0.75*0.2 + 0.25*0.8 = 0.35; gap 0.15 > 0.05: hold.
+    assert clock.advance(1, 0.8) == 1
+    assert (clock.success, clock.slow_success) == (pytest.approx(0.5), pytest.approx(0.35))
+    # Still rising: fast 0.65, slow 0.4625, gap 0.1875: hold.
+    assert clock.advance(1, 0.8) == 1
+    # Success stays at 0.8: the fast average closes on it sooner than the slow one. By hand, the
+    # gap after each further step is 0.178, 0.152, 0.123, 0.097, 0.075, 0.058 (held), then 0.044,
+    # 0.033, ... (<= 0.05: the clock runs again).
+    progress = [clock.advance(1, 0.8) for _ in range(12)]
+    assert progress[:6] == [1] * 6
+    assert progress[6:] == [2, 3, 4, 5, 6, 7]
+    # A level gate would have run on every step: these rates sit above any threshold below 0.2.
+    level = PathClock(min_success=0.1, smoothing=0.5)
+    assert [level.advance(1, r) for r in (0.2, 0.8, 0.8)] == [1, 2, 3]
+
+
+def test_progress_gate_holds_while_success_falls_and_min_pace_is_its_deadline():
+    clock = PathClock(gate="progress", smoothing=0.5, slow_smoothing=0.9, max_progress=0.05, min_pace=0.25)
+    clock.advance(1, 0.9)
+    # Success drops (tau just rose): the fast average falls below the slow one by > 0.05, so the
+    # clock slows to min_pace instead of pushing tau further while the protagonist is losing ground.
+    assert clock.advance(1, 0.3) == pytest.approx(1.25)
+    assert clock.success < clock.slow_success - 0.05
+    with pytest.raises(ValueError, match=r"gate='slope'"):
+        PathClock(gate="slope")
+    with pytest.raises(ValueError, match=r"slow_smoothing=0.5.*\(smoothing, 1\)"):
+        PathClock(gate="progress", smoothing=0.9, slow_smoothing=0.5)
+    # The slow average travels with checkpoints; an older checkpoint (no slow average) still loads.
+    other = PathClock(gate="progress")
+    other.load_state_dict(clock.state_dict())
+    assert (other.progress, other.success, other.slow_success) == (
+        clock.progress,
+        clock.success,
+        clock.slow_success,
+    )
+    other.load_state_dict({"progress": 3.0, "success": 0.4})
+    assert (other.progress, other.slow_success) == (3.0, None)

@@ -63,6 +63,12 @@ class ScheduleConfig:
     # The share of each step the adaptive clock still adds while the protagonist is behind (a
     # deadline: tau reaches 1 by horizon / min_pace at the latest). 0: it waits as long as it takes.
     min_pace: float = 0.0
+    # What the clock reads: "level" (success >= min_success) or "progress" (it runs once the
+    # fast average, `smoothing`, is within max_progress of a slow one, `slow_smoothing`: success
+    # has stopped rising or falling at the current tau; min_success is then unused).
+    gate: str = "level"
+    slow_smoothing: float = 0.98
+    max_progress: float = 0.05
 
 
 @dataclass
@@ -357,6 +363,15 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
         fail("schedule.smoothing", s.smoothing, "[0, 1)")
     if not 0 <= s.min_pace <= 1:
         fail("schedule.min_pace", s.min_pace, "[0, 1] (0: the adaptive clock waits as long as it takes)")
+    from navrl.curriculum import CLOCK_GATES
+
+    if s.gate not in CLOCK_GATES:
+        fail("schedule.gate", s.gate, f"one of {list(CLOCK_GATES)}")
+    if s.gate == "progress" and not s.smoothing < s.slow_smoothing < 1:
+        allowed = f"({s.smoothing}, 1) (slower than schedule.smoothing)"
+        fail("schedule.slow_smoothing", s.slow_smoothing, allowed)
+    if not 0 <= s.max_progress <= 1:
+        fail("schedule.max_progress", s.max_progress, "[0, 1]")
     a = cfg.algo
     for key, value, low in (
         ("horizon", a.horizon, 1),

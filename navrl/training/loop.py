@@ -113,7 +113,9 @@ class Trainer:
             module.to(self.device)
         s = cfg.schedule
         self.schedule = Schedule(s.name, s.horizon, s.temperature, s.center, s.value, s.levels)
-        self.clock = PathClock(s.min_success, s.smoothing, s.min_pace)
+        self.clock = PathClock(
+            s.min_success, s.smoothing, s.min_pace, s.gate, s.slow_smoothing, s.max_progress
+        )
         self.tau = CurriculumTau(self.schedule(0)).to(self.device)
         # The navigator that drives the protagonist: trained here, or frozen (never in self.modules,
         # so never checkpointed, exported or handed to the learner).

@@ -143,3 +143,17 @@ def test_adaptive_clock_keys_are_validated_at_load():
     assert (cfg.schedule.min_success, cfg.schedule.min_pace) == (0.5, 0.5)
     with pytest.raises(ConfigError, match=r"schedule.min_pace=1.5.*\[0, 1\]"):
         to_train_config(load("train.yaml", ["schedule=adaptive", "schedule.min_pace=1.5"]))
+    progress = to_train_config(load("train.yaml", ["schedule=progress"])).schedule
+    assert (progress.gate, progress.slow_smoothing, progress.max_progress, progress.min_pace) == (
+        "progress",
+        0.98,
+        0.05,
+        0.5,
+    )
+    for override, message in (
+        ("schedule.gate=slope", r"schedule\.gate='slope'.*level"),
+        ("schedule.slow_smoothing=0.8", r"schedule\.slow_smoothing=0.8.*\(0\.9, 1\)"),
+        ("schedule.max_progress=2", r"schedule\.max_progress=2"),
+    ):
+        with pytest.raises(ConfigError, match=message):
+            to_train_config(load("train.yaml", ["schedule=progress", override]))

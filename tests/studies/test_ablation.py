@@ -166,6 +166,7 @@ def test_every_ablation_row_composes_validates_and_keeps_the_frame_budget(row):
         "adaptive_schedule": ("schedule.min_success", 0.5),
         "time_penalty": ("env.rewards.time_weight", -0.5),
         "teacher": ("teacher.controller", "oracle_lidar_range"),
+        "progress_schedule": ("schedule.gate", "progress"),
     }
     key, value = expected[row]
     node = cfg

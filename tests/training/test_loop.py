@@ -90,6 +90,27 @@ def test_adaptive_schedule_advances_tau_only_while_smoothed_success_holds(tmp_pa
     assert (resumed.clock.progress, resumed.clock.success) == (held.clock.progress, held.clock.success)
 
 
+def test_progress_gate_advances_tau_once_smoothed_success_settles(tmp_path):
+    over = ["iterations=4", "schedule=progress", "schedule.horizon=2", "schedule.smoothing=0.5"]
+    gate = ["schedule.slow_smoothing=0.75", "schedule.max_progress=0.05", "schedule.min_pace=0.25"]
+    trainer = Trainer(tiny_config(*over, *gate), tmp_path)
+    trainer.run()
+    # Replays the gate from the logged success rates: a full iteration while the fast and slow
+    # averages are within 0.05 of each other, min_pace of one otherwise (or before any episode).
+    fast = slow = None
+    progress = 0.0
+    for row in trainer.history:
+        rate = row.get("success_rate")
+        if rate is not None:
+            fast = rate if fast is None else 0.5 * fast + 0.5 * rate
+            slow = rate if slow is None else 0.75 * slow + 0.25 * rate
+        progress += 1 if fast is not None and abs(fast - slow) <= 0.05 else 0.25
+        assert row["schedule_progress"] == pytest.approx(progress)
+        assert row["next_tau"] == pytest.approx(min(progress / 2, 1.0))
+    if slow is not None:  # the clock's own slow average is the one replayed here
+        assert trainer.clock.slow_success == pytest.approx(slow)
+
+
 def test_corrupt_or_mismatched_checkpoint_is_a_clear_error(tmp_path):
     bad = tmp_path / "bad.pt"
     bad.write_bytes(b"not a checkpoint")
