@@ -1,0 +1,4 @@
+- experiment=robust
+- seed=2
+- schedule=sigmoid
+- env.rewards.time_weight=-0.5
