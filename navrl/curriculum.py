@@ -84,7 +84,9 @@ class PathClock:
     while the protagonist has settled at the current tau (its fast average, ``smoothing``, within
     ``max_progress`` of a slow one, ``slow_smoothing``) and holds while success is still rising or
     falling there, so tau moves on once training stops improving, wherever the game's own ceiling
-    sits; ``min_success`` is then unused. ``min_pace`` is its deadline too.
+    sits. ``min_success`` is then a floor (0: none): the clock also holds while the fast average is
+    below it, so a protagonist stuck at zero success is not taken for one that has settled.
+    ``min_pace`` is its deadline too.
     """
 
     min_success: float = 0.0
@@ -131,7 +133,8 @@ class PathClock:
         if self.gate == "progress":
             if self.success is None or self.slow_success is None:
                 return False
-            return abs(self.success - self.slow_success) <= self.max_progress
+            settled = abs(self.success - self.slow_success) <= self.max_progress
+            return settled and self.success >= self.min_success
         return self.min_success <= 0 or (self.success is not None and self.success >= self.min_success)
 
     def state_dict(self) -> dict[str, float | None]:

@@ -126,3 +126,15 @@ def test_progress_gate_holds_while_success_falls_and_min_pace_is_its_deadline():
     )
     other.load_state_dict({"progress": 3.0, "success": 0.4})
     assert (other.progress, other.slow_success) == (3.0, None)
+
+
+def test_progress_gate_takes_min_success_as_a_floor():
+    # Success flat at 0: the averages agree, so without a floor the clock runs...
+    free = PathClock(gate="progress", smoothing=0.5, slow_smoothing=0.75)
+    assert [free.advance(1, 0.0) for _ in range(3)] == [1, 2, 3]
+    # ...and with a floor of 0.2 a protagonist stuck at zero is held (at min_pace 0.5).
+    floored = PathClock(gate="progress", smoothing=0.5, slow_smoothing=0.75, min_success=0.2, min_pace=0.5)
+    assert [floored.advance(1, 0.0) for _ in range(3)] == [0.5, 1.0, 1.5]
+    # Settled above the floor: it runs.
+    settled = PathClock(gate="progress", smoothing=0.5, slow_smoothing=0.75, min_success=0.2)
+    assert [settled.advance(1, 0.3) for _ in range(2)] == [1, 2]

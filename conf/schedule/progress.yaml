@@ -17,3 +17,7 @@ smoothing: 0.9
 slow_smoothing: 0.98
 max_progress: 0.05
 min_pace: 0.5
+# A floor under the gate (0: none): the clock also holds while the fast average is below it. With
+# none, success flat at 0 in the first iterations reads as settled and the clock runs from the start
+# (session 25's first seed ran so).
+min_success: 0.0

@@ -65,7 +65,7 @@ class ScheduleConfig:
     min_pace: float = 0.0
     # What the clock reads: "level" (success >= min_success) or "progress" (it runs once the
     # fast average, `smoothing`, is within max_progress of a slow one, `slow_smoothing`: success
-    # has stopped rising or falling at the current tau; min_success is then unused).
+    # has stopped rising or falling at the current tau; min_success is then a floor, 0: none).
     gate: str = "level"
     slow_smoothing: float = 0.98
     max_progress: float = 0.05
