@@ -1,0 +1,3 @@
+- experiment=robust
+- seed=0
+- schedule=progress
