@@ -117,7 +117,8 @@ class PathClock:
 
     def advance(self, step: float, success: float | None) -> float:
         """Folds this iteration's success rate (None: no episode ended) into the average, then adds
-        ``step`` (iterations or frames) when the average is >= min_success, else ``min_pace * step``;
+        ``step`` (iterations or frames) when the gate says the protagonist keeps up (see the class
+        docstring), else ``min_pace * step``;
         returns the progress."""
         if success is not None and math.isfinite(success):
             self.success = _average(self.success, success, self.smoothing)

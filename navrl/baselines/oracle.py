@@ -109,8 +109,7 @@ class OraclePlanner(TensorDictModuleBase):
         if self.cfg.sensing == "lidar_range":
             # The nearest corner of each square within max_range: what a scan could return at most.
             gap = torch.linalg.vector_norm(pose[:, 1:, :2] - pose[:, :1, :2], dim=-1) - half[:, 1:] * 2**0.5
-            seen = torch.cat((present[:, :1], present[:, 1:] & (gap <= self.env.lidar.max_range)), 1)
-            present = seen
+            present = torch.cat((present[:, :1], present[:, 1:] & (gap <= self.env.lidar.max_range)), 1)
         worst = torch.stack(
             [self._cost(m, pose, velocity, goal, half, tau, present) for m in self.cfg.models]
         ).amax(0)  # [B, C]
