@@ -76,6 +76,9 @@ def _make_learner(
     lr: float | None = None,
 ) -> GroupLearner:
     keys = group_keys(group)
+    # Adversaries: one unreduced pass over a minibatch of every paradigm, reduced per paradigm in
+    # PPOLearner._paradigm_terms (three reduced passes on the split rows cost 1.6x as much).
+    reduction = "mean" if paradigms is None else "none"
     loss = ClipPPOLoss(
         actor_network=actor,
         critic_network=critic,
@@ -84,6 +87,7 @@ def _make_learner(
         critic_coeff=cfg.critic_coeff,
         loss_critic_type="l2",
         normalize_advantage=False,  # done per group (and per paradigm) on the whole batch
+        reduction=reduction,
     )
     loss.set_keys(**keys)
     # Robots that finished (multi-robot rows) and adversaries removed after a crash act no more:
@@ -301,15 +305,10 @@ class PPOLearner:
         self, learner: GroupLearner, batch: TensorDictBase, scene: TensorDictBase | None = None
     ) -> dict[str, float]:
         name = learner.group
-        if learner.paradigms is None:
-            parts = [(name, learner.loss, 1.0, batch)]
-        else:
-            code = batch.get(("state", "paradigm")).reshape(-1)
-            parts = [(f"{name}/p{p}", learner.loss, 1.0, batch[code == p]) for p in learner.paradigms]
+        total, stats = (None, {}) if learner.paradigms is None else self._paradigm_terms(learner, batch)
+        parts = [(name, learner.loss, 1.0, batch)] if learner.paradigms is None else []
         if scene is not None:
             parts.append((f"{name}/scene", self.scene.loss, self.scene_weight, scene))
-        total = None
-        stats: dict[str, float] = {}
         for label, loss_module, weight, part in parts:
             if part.shape[0] == 0:
                 continue
@@ -349,6 +348,39 @@ class PPOLearner:
         self.nonfinite_in_a_row[name] = 0
         learner.optimizer.step()
         return stats
+
+    @staticmethod
+    def _paradigm_terms(learner: GroupLearner, batch: TensorDictBase) -> tuple[torch.Tensor | None, dict]:
+        """The loss of a per-paradigm group on a minibatch ``[rows]`` of mixed paradigms: one pass of
+        its unreduced loss, then each loss term averaged over each paradigm's own valid samples and
+        summed over the paradigms present (each weighs the same whatever its share of the rows, and
+        its nets get gradient only from its rows). Returns (loss or None, stats): per paradigm
+        ``{group}/p{p}/loss_*``, and the entropy, approximate KL and clip fraction of the whole pass
+        as ``{group}/...``."""
+        name = learner.group
+        code = batch.get(("state", "paradigm")).reshape(-1)
+        present = [p for p in learner.paradigms if bool((code == p).any())]
+        if not present:
+            return None, {}
+        out = learner.loss(batch)  # masked samples hold zeros
+        valid = batch.get((name, "valid"))
+        total = None
+        stats: dict[str, float] = {}
+        for p in present:
+            rows = (code == p).reshape(-1, *([1] * (valid.ndim - 1)))
+            count = (rows & valid).sum().clamp_min(1)
+            for key in ("loss_objective", "loss_critic", "loss_entropy"):
+                if key not in out.keys():
+                    continue
+                term = out[key]
+                term = torch.where(rows.reshape(-1, *([1] * (term.ndim - 1))), term, 0.0).sum() / count
+                total = term if total is None else total + term
+                if key != "loss_entropy":
+                    stats[f"{name}/p{p}/{key}"] = float(term.detach())
+        for key in ("entropy", "kl_approx", "clip_fraction"):
+            if key in out.keys():
+                stats[f"{name}/{key}"] = float(out[key].detach().mean())
+        return total, stats
 
     @staticmethod
     def imitation_loss(actor: nn.Module, batch: TensorDictBase) -> torch.Tensor:

@@ -94,6 +94,58 @@ def test_adversaries_share_parameters_within_a_paradigm_and_differ_across(tmp_pa
     assert not torch.allclose(act[0, 0], act[1, 0])
 
 
+def test_one_adversary_pass_equals_a_reduced_loss_on_each_paradigms_rows(tmp_path):
+    from torchrl.objectives import ClipPPOLoss
+
+    from navrl.training.ppo import group_keys
+
+    # No entropy term: TanhNormal's entropy is a Monte-Carlo estimate, drawn anew on every call.
+    trainer = Trainer(tiny_config("algo.entropy_coeff=0"), tmp_path)
+    flat = _batch(trainer).reshape(-1)
+    code = flat["state", "paradigm"].reshape(-1)
+    assert all(bool((code == p).any()) for p in (0, 1, 2)), "the tiny batch mixes the paradigms"
+    flat["state", "active"][: flat.shape[0] // 3, 2] = False  # some invalid samples too
+    trainer.learner.mark_valid(flat, "adversary")
+    learner = trainer.learner.learners["adversary"]
+    algo = trainer.cfg.algo
+    reference = ClipPPOLoss(
+        actor_network=learner.actor,
+        critic_network=learner.critic,
+        clip_epsilon=algo.clip_epsilon,
+        entropy_coeff=algo.entropy_coeff,
+        critic_coeff=algo.critic_coeff,
+        loss_critic_type="l2",
+        normalize_advantage=False,
+    )
+    reference.set_keys(**group_keys("adversary"))
+    reference.loss_mask_key = ("adversary", "valid")
+    params = [p for p in learner.actor.parameters()] + [p for p in learner.critic.parameters()]
+
+    expected, per_paradigm = 0.0, {}
+    for p in (0, 1, 2):
+        out = reference(flat[code == p])
+        per_paradigm[p] = float(out["loss_objective"].detach())
+        expected = expected + out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
+    expected_grads = torch.autograd.grad(expected, params, allow_unused=True)
+    total, stats = trainer.learner._paradigm_terms(learner, flat)
+    grads = torch.autograd.grad(total, params, allow_unused=True)
+    assert float(total.detach()) == pytest.approx(float(expected.detach()), rel=1e-5, abs=1e-6)
+    for p in (0, 1, 2):
+        assert stats[f"adversary/p{p}/loss_objective"] == pytest.approx(per_paradigm[p], rel=1e-5, abs=1e-6)
+    for got, want in zip(grads, expected_grads):
+        if want is None:
+            assert got is None or not got.any()
+        else:
+            assert torch.allclose(got, want, rtol=1e-4, atol=1e-6)
+    # Rows of paradigm 1 only: the other paradigms' nets get no gradient.
+    only = flat[code == 1]
+    total, stats = trainer.learner._paradigm_terms(learner, only)
+    assert set(k for k in stats if "/p" in k) == {"adversary/p1/loss_objective", "adversary/p1/loss_critic"}
+    total.backward()
+    for p in (0, 2):
+        assert all(q.grad is None or not q.grad.any() for q in paradigm_parameters(learner.actor, p))
+
+
 def test_one_update_runs_and_reports_diagnostics(tmp_path):
     trainer = Trainer(tiny_config(), tmp_path)
     data = _batch(trainer)
