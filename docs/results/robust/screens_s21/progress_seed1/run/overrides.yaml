@@ -1,0 +1,3 @@
+- experiment=robust
+- seed=1
+- schedule=progress
