@@ -1,0 +1,3 @@
+- experiment=robust
+- seed=2
+- schedule=progress
