@@ -27,7 +27,9 @@ torchrl's ``VmasEnv`` (``step_and_maybe_reset`` and ``rollout``, the same plumbi
 prints navrl-swap6 / VMAS ratios for each batch size; ``--vmas-rounds N`` adds N interleaved
 rounds of the two (the median ratio), for a host whose speed drifts between the grid and the VMAS
 cells. Every cell also times ``env.rollout(N)`` with random actions (``--rollout-steps``), torchrl's
-generic loop, which pays the tensordict work navrl's collectors avoid.
+generic loop, which pays the tensordict work navrl's collectors avoid: the median of 3 rollouts
+after an untimed first one (its seconds are kept as ``rollout_first_s``), as the steps are timed
+after a warm-up.
 """
 
 from __future__ import annotations
@@ -56,7 +58,9 @@ WARMUP_STEPS, WARMUP_SECONDS = 200, 2.0
 WARMUP_QUIET, WARMUP_SPIKE, WARMUP_MAX_SECONDS = 20, 5.0, 60.0
 
 
-def time_steps(env, num_envs: int, seconds: float, rollout_steps: int) -> tuple[dict, TensorDictBase]:
+def time_steps(
+    env, num_envs: int, seconds: float, rollout_steps: int, rollout_rounds: int = 3
+) -> tuple[dict, TensorDictBase]:
     """Times ``env.step_and_maybe_reset`` with fresh random actions, then ``env.rollout``; returns
     env-steps/s (both), step latency and CPU time a step (ms), warm-up seconds, and the last root
     td (for timing the kernel on a live state). Any torchrl env."""
@@ -94,15 +98,25 @@ def time_steps(env, num_envs: int, seconds: float, rollout_steps: int) -> tuple[
     elapsed = time.perf_counter() - start
     # CPU seconds of this process (all its threads): on a shared machine, steadier than wall time.
     cpu = time.process_time() - cpu
-    rollout_rate = float("nan")
+    rollout_rate, rollout_first = float("nan"), float("nan")
     if rollout_steps:
+        # The first rollout pays what the step loop never did: a full reset, and the heap's growth
+        # to hold a stacked trajectory (at 1024 envs ~0.5 GB for 50 steps; 3x a warm rollout's
+        # time). It is reported apart; the rate is the median of the warm ones after it.
         start = time.perf_counter()
         env.rollout(rollout_steps, break_when_any_done=False)
-        rollout_rate = num_envs * rollout_steps / (time.perf_counter() - start)
+        rollout_first = time.perf_counter() - start
+        warm = []
+        for _ in range(max(rollout_rounds, 1)):
+            start = time.perf_counter()
+            env.rollout(rollout_steps, break_when_any_done=False)
+            warm.append(time.perf_counter() - start)
+        rollout_rate = num_envs * rollout_steps / statistics.median(warm)
     return {
         "num_envs": num_envs,
         "env_steps_per_s": num_envs * n / elapsed,
         "rollout_env_steps_per_s": rollout_rate,
+        "rollout_first_s": rollout_first,
         "step_ms": elapsed / n * 1e3,
         "cpu_ms": cpu / n * 1e3,
         "warmup_s": warmup,
