@@ -20,3 +20,6 @@ adversary_layers: 2
 precision: fp32
 # Asymmetric actor-critic: the navigator critic also reads the privileged state (adversarial games).
 privileged_critic: false
+# A ceiling row, never a robot: the navigator actor also reads every other agent's exact position
+# and velocity (evaluation only; navrl-export refuses it).
+privileged_actor: false

@@ -47,6 +47,11 @@ class ModelConfig:
     # state (each adversary's position and velocity in the protagonist's frame, tau, paradigm and
     # opponent kind) in adversarial games. The actor, the part that is deployed, is unchanged.
     privileged_critic: bool = False
+    # A ceiling row, never a robot: the navigator's actor also reads every other agent's exact
+    # position and velocity in its own frame (each agent encoded alike and max-pooled, so any
+    # number of agents), beside its LIDAR, goal and velocity. It measures how much of the gap to
+    # the privileged planner is perception; export and the robot controller refuse it.
+    privileged_actor: bool = False
     # Run the conv trunks' Conv1d layers as unit-height channels-last conv2d on CPU: the same
     # weights and state dict, equal up to float rounding; oneDNN's NHWC kernels run Fig. 2's thin
     # convs faster (trunk fwd + bwd at batch 1024, 2 threads: 99 vs 120 ms; the robust_long
@@ -83,8 +88,9 @@ def validate_model(cfg: ModelConfig, prefix: str = "model") -> ModelConfig:
         or not -10.0 <= log_std <= 5.0
     ):
         fail(f"{prefix}.init_log_std", log_std, "a number in [-10.0, 5.0]")
-    if not isinstance(cfg.conv_channels_last, bool):
-        fail(f"{prefix}.conv_channels_last", cfg.conv_channels_last, "true or false")
+    for name in ("privileged_critic", "privileged_actor", "conv_channels_last"):
+        if not isinstance(getattr(cfg, name), bool):
+            fail(f"{prefix}.{name}", getattr(cfg, name), "true or false")
     if cfg.precision not in PRECISIONS:
         fail(f"{prefix}.precision", cfg.precision, f"one of {list(PRECISIONS)}")
     if cfg.adversary_network not in ADVERSARY_NETWORKS:

@@ -23,6 +23,7 @@ from torch import Tensor, nn
 from navrl.config.schema import GameConfig
 from navrl.deploy.policy import DeterministicNavigator, PolicyMeta
 from navrl.deploy.runtime import INPUT_NAMES
+from navrl.training.checkpoint import CheckpointError
 from navrl.training.pretrained import load_policy
 
 OUTPUT_NAMES = ("action",)
@@ -112,5 +113,10 @@ def export_checkpoint(
 ) -> dict[str, Path]:
     """Exports the navigator of a shipped name, a ``policy.pt`` or a run's ``checkpoints/last.pt``."""
     actors, cfg = load_policy(name_or_path)
+    if cfg.model.privileged_actor:
+        raise CheckpointError(
+            f"{str(name_or_path)!r} was trained with model.privileged_actor=true: its actor reads the"
+            " simulator's exact state, so it is a ceiling row for evaluation and cannot be exported"
+        )
     meta = meta_from_game(cfg.game(), config_name=cfg.name, source=str(name_or_path))
     return export_navigator(actors["navigator_actor"], meta, out_dir, stem)

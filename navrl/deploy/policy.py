@@ -15,7 +15,7 @@ from pathlib import Path
 import torch
 from torch import Tensor, nn
 
-from navrl.models.navigator import NavigatorActorNet
+from navrl.models.navigator import NavigatorActorNet, PrivilegedActorNet
 
 METADATA_FORMAT = "navrl-deploy-policy-v1"
 
@@ -85,6 +85,11 @@ class DeterministicNavigator(nn.Module):
         net = actor[0].module
         if not isinstance(net, NavigatorActorNet):
             raise TypeError(f"expected a navigator actor built by navrl.models.builders, got {type(net)}")
+        if isinstance(net, PrivilegedActorNet):
+            raise TypeError(
+                "this navigator actor reads the simulator's exact state (model.privileged_actor=true):"
+                " a ceiling row for evaluation, not a policy a robot can run"
+            )
         kwargs = actor[-1].distribution_kwargs
         return cls(net, kwargs["low"], kwargs["high"])
 

@@ -33,7 +33,12 @@ from torchrl.modules import ProbabilisticActor, TanhNormal, ValueOperator
 
 from navrl.config.model_schema import ModelConfig, validate_model
 from navrl.models.adversary import AdversaryActorNet, AdversaryCriticNet, PerParadigm, make_adversary_trunk
-from navrl.models.navigator import NavigatorActorNet, NavigatorCriticNet, PrivilegedCriticNet
+from navrl.models.navigator import (
+    NavigatorActorNet,
+    NavigatorCriticNet,
+    PrivilegedActorNet,
+    PrivilegedCriticNet,
+)
 
 NAV, ADV = "navigator", "adversary"
 NAVIGATOR_IN_KEYS = [
@@ -49,6 +54,8 @@ ADVERSARY_IN_KEYS = [
 PARADIGM_KEY = ("state", "paradigm")
 # What a privileged navigator critic (model.privileged_critic) reads besides the observation.
 PRIVILEGED_KEYS = [("state", k) for k in ("pose", "velocity", "active", "tau", "paradigm", "opponent")]
+# What a privileged navigator actor (model.privileged_actor, a ceiling row) reads besides the observation.
+PRIVILEGED_ACTOR_KEYS = [("state", k) for k in ("pose", "velocity", "active")]
 
 
 def _leaf(spec: Composite, key: tuple[str, ...], what: str) -> TensorSpec:
@@ -138,8 +145,12 @@ def make_navigator_actor(
     f, r, max_range, extra = _navigator_dims(observation_spec)
     leaf = _leaf(action_spec, (NAV, "action"), "action_spec")
     low, high = action_box(action_spec, NAV)
-    net = NavigatorActorNet(f, r, max_range, leaf.shape[-1], extra, cfg)
-    actor = _actor(net, NAVIGATOR_IN_KEYS, NAV, leaf, low, high, deterministic)
+    if cfg.privileged_actor:
+        net = PrivilegedActorNet(f, r, max_range, leaf.shape[-1], extra, cfg)
+        in_keys = NAVIGATOR_IN_KEYS + PRIVILEGED_ACTOR_KEYS
+    else:
+        net, in_keys = NavigatorActorNet(f, r, max_range, leaf.shape[-1], extra, cfg), NAVIGATOR_IN_KEYS
+    actor = _actor(net, in_keys, NAV, leaf, low, high, deterministic)
     return _on_spec_device(actor, observation_spec)
 
 

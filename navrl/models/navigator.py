@@ -191,6 +191,67 @@ def privileged_features(pose: Tensor, velocity: Tensor, active: Tensor, tau: Ten
     )
 
 
+def relative_agents(
+    pose: Tensor, velocity: Tensor, active: Tensor, n_navigators: int
+) -> tuple[Tensor, Tensor]:
+    """Every agent seen from each navigator: features ``[*B, K, N, 4]`` and presence ``[*B, K, N]``.
+
+    pose ``[*B, N, 3]``, velocity ``[*B, N, 2]`` (v, omega), active ``[*B, N]``; the first K agents
+    are the navigators. Features: agent j's position (m) and velocity (m/s) relative to navigator k,
+    in k's frame. Presence is False for k itself and for agents out of the world (features zeroed).
+    """
+    k = n_navigators
+    heading = pose[..., :k, 2:3]  # [*B, K, 1]
+    cos, sin = heading.cos(), heading.sin()
+    d = pose[..., None, :, :2] - pose[..., :k, None, :2]  # [*B, K, N, 2]
+    speed = velocity[..., 0]
+    vxy = torch.stack((speed * pose[..., 2].cos(), speed * pose[..., 2].sin()), -1)  # [*B, N, 2]
+    rel_v = vxy[..., None, :, :] - vxy[..., :k, None, :]
+
+    def local(v: Tensor) -> Tensor:
+        return torch.stack((cos * v[..., 0] + sin * v[..., 1], -sin * v[..., 0] + cos * v[..., 1]), -1)
+
+    n = pose.shape[-2]
+    others = torch.arange(n, device=pose.device)[None, :] != torch.arange(k, device=pose.device)[:, None]
+    present = active[..., None, :] & others  # [*B, K, N]
+    features = torch.cat((local(d), local(rel_v)), -1) * present[..., None].to(pose.dtype)
+    return features, present
+
+
+class AgentSetEncoder(nn.Module):
+    """Agents seen by each navigator (:func:`relative_agents`) -> ``[*B, K, H]``: one MLP for every
+    agent, max-pooled over the present ones (zeros when none is), so any number of agents."""
+
+    def __init__(self, hidden: int) -> None:
+        super().__init__()
+        self.mlp = nn.Sequential(nn.Linear(4, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU())
+
+    def forward(self, features: Tensor, present: Tensor) -> Tensor:
+        encoded = self.mlp(features).masked_fill(~present[..., None], float("-inf"))
+        pooled = encoded.amax(-2) if encoded.shape[-2] else encoded.sum(-2)
+        return torch.where(present.any(-1, keepdim=True), pooled, torch.zeros_like(pooled))
+
+
+class PrivilegedActorNet(NavigatorActorNet):
+    """The navigator actor with the exact state (``model.privileged_actor``: a ceiling, not a robot):
+    (lidar, goal_polar, velocity) ``[*B, K, ...]`` and ``("state", ...)`` pose ``[*B, N, 3]``,
+    velocity ``[*B, N, 2]``, active ``[*B, N]`` -> pre-tanh (loc, scale), each ``[*B, K, D]``."""
+
+    def __init__(self, n_frames: int, n_beams: int, max_range: float, action_dim: int, extra_dim: int,
+                 cfg: ModelConfig | None) -> None:  # fmt: skip
+        super().__init__(n_frames, n_beams, max_range, action_dim, extra_dim, cfg)
+        hidden = self.cfg.hidden
+        self.agents = AgentSetEncoder(hidden)
+        self.head = nn.Sequential(
+            nn.Linear(2 * hidden, hidden), nn.ReLU(), GaussianHead(hidden, action_dim, self.cfg.init_log_std)
+        )
+
+    def forward(self, lidar, goal_polar, velocity, pose, state_velocity, active):
+        seen = self.encoder(lidar, goal_polar, velocity)  # [*B, K, H]
+        features, present = relative_agents(pose, state_velocity, active, seen.shape[-2])
+        return self.head(torch.cat((seen, self.agents(features, present)), -1))
+
+
 class PrivilegedCriticNet(NavigatorCriticNet):
     """The navigator critic with the privileged state: (lidar, goal_polar, velocity) ``[*B, K, ...]``
     and the ``("state", ...)`` tensors of :func:`privileged_features` -> value ``[*B, K, 1]``."""

@@ -215,3 +215,71 @@ def test_conv_layout_switch_keeps_the_state_dict():
     assert type(native.conv[0]) is torch.nn.Conv1d and type(fast.conv[0]) is not torch.nn.Conv1d
     native.load_state_dict(fast.state_dict())
     torch.testing.assert_close(fast(lidar, goal, vel), native(lidar, goal, vel), rtol=1e-5, atol=1e-6)
+
+
+def test_relative_agents_by_hand():
+    from navrl.models.navigator import relative_agents
+
+    # Navigator 0 at the origin facing +y; agent 1 2 m ahead moving at 1 m/s towards it; agent 2 out.
+    pose = torch.tensor([[[0.0, 0.0, torch.pi / 2], [0.0, 2.0, -torch.pi / 2], [5.0, 5.0, 0.0]]])
+    vel = torch.tensor([[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0]]])
+    active = torch.tensor([[True, True, False]])
+    features, present = relative_agents(pose, vel, active, 1)
+    assert features.shape == (1, 1, 3, 4) and present.tolist() == [[[False, True, False]]]
+    expected = [[0.0] * 4, [2.0, 0.0, -1.0, 0.0], [0.0] * 4]
+    assert torch.allclose(features[0, 0], torch.tensor(expected), atol=1e-6)
+    # Seen from agent 1 (two navigators): navigator 0 is 2 m ahead of it, closing at 1 m/s.
+    features, present = relative_agents(pose, vel, active, 2)
+    assert present[0, 1].tolist() == [True, False, False]
+    assert torch.allclose(features[0, 1, 0], torch.tensor([2.0, 0.0, -1.0, 0.0]), atol=1e-6)
+
+
+def test_privileged_actor_reads_the_state_for_any_number_of_agents():
+    import navrl
+    from navrl.config.model_schema import ModelConfig
+    from navrl.models.builders import PRIVILEGED_ACTOR_KEYS, make_navigator_actor
+
+    env = navrl.make_env("chasing", num_envs=3, compile=False)
+    torch.manual_seed(0)
+    actor = make_navigator_actor(
+        env.full_observation_spec,
+        env.full_action_spec,
+        ModelConfig(privileged_actor=True),
+        deterministic=True,
+    )
+    assert set(PRIVILEGED_ACTOR_KEYS) <= set(actor.in_keys)
+    td = env.reset()
+    action = actor(td.clone())["navigator", "action"]
+    assert action.shape == (3, 1, 2)
+    moved = td.clone()
+    moved["state", "pose"][:, 1, :2] += 1.0  # same scans, goal and velocity
+    assert not torch.allclose(actor(moved)["navigator", "action"], action)
+    swapped = td.clone()  # the adversaries' order does not matter (max-pooled)
+    for key in ("pose", "velocity", "active"):
+        swapped["state", key] = td["state", key][:, [0, 3, 1, 2]]
+    assert torch.allclose(actor(swapped)["navigator", "action"], action, atol=1e-6)
+    # The same weights in a crowd of 5 and among 6 robots (no adversaries).
+    for scenario, overrides, shape in (
+        ("swap6", {}, (2, 6, 2)),
+        ("blocking", {"n_adversaries": 5}, (2, 1, 2)),
+    ):
+        other = navrl.make_env(scenario, num_envs=2, compile=False, **overrides).reset()
+        assert other["state", "pose"].shape[1] == 6
+        assert actor(other)["navigator", "action"].shape == shape
+
+
+def test_privileged_actor_is_refused_by_the_robot_side():
+    import navrl
+    from navrl.config.model_schema import ModelConfig, validate_model
+    from navrl.config.schema import ConfigError
+    from navrl.deploy.policy import DeterministicNavigator
+    from navrl.models.builders import make_navigator_actor
+
+    env = navrl.make_env("chasing", num_envs=1, compile=False)
+    actor = make_navigator_actor(
+        env.full_observation_spec, env.full_action_spec, ModelConfig(privileged_actor=True)
+    )
+    with pytest.raises(TypeError, match="privileged_actor"):
+        DeterministicNavigator.from_actor(actor)
+    with pytest.raises(ConfigError, match=r"model\.privileged_actor"):
+        validate_model(ModelConfig(privileged_actor="yes"))

@@ -158,6 +158,7 @@ def test_every_ablation_row_composes_validates_and_keeps_the_frame_budget(row):
         "scripted_opponents": ("env.opponents.scripted_fraction", 0.4),
         "tau_rehearsal": ("env.opponents.tau_rehearsal", 0.25),
         "privileged_critic": ("model.privileged_critic", True),
+        "privileged_actor": ("model.privileged_actor", True),
         "robust": ("env.opponents.scripted_fraction", 0.4),
         "scene_rows": ("scene_rows.envs", 8),
         "adversary_pool": ("env.opponents.pool_fraction", 0.2),

@@ -200,6 +200,31 @@ def test_exported_policy_reloads_with_identical_actions(tmp_path):
     assert set(reloaded) == set(actors)
 
 
+def test_a_privileged_actor_trains_reloads_and_is_refused_by_export(tmp_path):
+    """model.privileged_actor: the actor reads the state in collection and in the loss, the saved
+    policy reloads with the same actions, and navrl-export refuses it (a ceiling row, not a robot)."""
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    from navrl.deploy.export import export_checkpoint
+    from navrl.models.builders import PRIVILEGED_ACTOR_KEYS
+    from navrl.training.pretrained import load_policy
+    from tests.conftest import make_env
+
+    trainer = Trainer(tiny_config("iterations=1", "model.privileged_actor=true"), tmp_path)
+    before = [p.detach().clone() for p in trainer.modules["navigator_actor"].parameters()]
+    trainer.run()
+    after = list(trainer.modules["navigator_actor"].parameters())
+    assert any(not torch.equal(a, b) for a, b in zip(after, before, strict=True))  # it learned
+    actors, cfg = load_policy(tmp_path / "policy.pt")
+    assert cfg.model.privileged_actor and set(PRIVILEGED_ACTOR_KEYS) <= set(actors["navigator_actor"].in_keys)
+    td = make_env("mixed", num_envs=4, seed=3).reset()
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        a = actors["navigator_actor"](td.clone())["navigator", "action"]
+        assert torch.equal(a, trainer.modules["navigator_actor"](td.clone())["navigator", "action"])
+    with pytest.raises(CheckpointError, match="privileged_actor"):
+        export_checkpoint(tmp_path / "policy.pt", tmp_path / "exported")
+
+
 @pytest.mark.timeout(300)
 def test_wandb_logger_goes_offline_without_an_account(tmp_path, monkeypatch):
     monkeypatch.delenv("WANDB_MODE", raising=False)
