@@ -11,7 +11,7 @@ from torch import Tensor, nn
 
 from navrl.config.schema import EnvConfig
 from navrl.game.aggressiveness import aggressiveness
-from navrl.game.observations import adversary_observation
+from navrl.game.observations import adversary_observation, goal_polar
 from navrl.game.rewards import adversary_reward_terms, navigator_reward_terms
 from navrl.sim import World, clip_commands, unicycle_step
 
@@ -62,11 +62,13 @@ class GameDynamics(nn.Module):
         noise: Tensor | None,
     ) -> dict[str, Tensor]:
         """What freshly placed rows ``[R]`` observe (every agent present): goal distances ``[R, K]``
-        (m), the first LIDAR scan ``[R, K, n_beams]``, and with adversaries their distances to the
-        protagonist ``[R, M]`` and their noisy view (``adv_agents``, ``adv_goal``)."""
+        (m) and polar goals ``[R, K, 2]``, the first LIDAR scan ``[R, K, n_beams]``, and with
+        adversaries their distances to the protagonist ``[R, M]`` and their noisy view
+        (``adv_agents``, ``adv_goal``)."""
         k = self.k
         out = {
             "goal_dist": torch.linalg.vector_norm(pose[:, :k, :2] - goal, dim=-1),
+            "goal_polar": goal_polar(pose[:, :k], goal),
             "scan": self.world.scan(pose, half, k, None, lidar_normal, lidar_uniform),
         }
         if self.m:
@@ -155,6 +157,8 @@ class GameDynamics(nn.Module):
             "pose": new_pose,
             "velocity": velocity,
             "goal_dist": new_goal_dist,
+            # In the compiled kernel rather than eagerly in the env's output (~8 small ops a step).
+            "goal_polar": goal_polar(new_pose[:, :k], goal),
             "steps": new_steps,
             "scans": torch.cat((scans[:, :, 1:], scan.unsqueeze(-2)), dim=-2),
             "terminated": terminated,

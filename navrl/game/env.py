@@ -10,7 +10,7 @@ from torchrl.envs import EnvBase
 from navrl.config.schema import PARADIGMS, POOL_CODE_BASE, SCRIPTED_STRATEGIES, GameConfig, validate
 from navrl.game.aggressiveness import aggressiveness
 from navrl.game.dynamics import GameDynamics
-from navrl.game.observations import adversary_view_size, goal_polar
+from navrl.game.observations import adversary_view_size
 from navrl.game.rewards import ADVERSARY_TERMS, NAVIGATOR_TERMS
 from navrl.game.specs import make_specs
 from navrl.game.toolchain import compile_blocker, compile_usable
@@ -127,6 +127,7 @@ class NavigationGame(EnvBase):
             "_opponent_draw": torch.full((b,), 0.5, device=device),
             "_scans": torch.zeros(b, k, f, r, device=device),
             "_goal_dist": torch.zeros(b, k, device=device),
+            "_goal_polar": torch.zeros(b, k, 2, device=device),
             "_adv_dist": torch.zeros(b, self.n_adversaries, device=device),
             "_adv_obs_agents": torch.zeros(b, self.n_adversaries, self.adversary_view_size, 2, device=device),
             "_adv_obs_goal": torch.zeros(b, self.n_adversaries, 2, device=device),
@@ -328,6 +329,7 @@ class NavigationGame(EnvBase):
         observe = observe_placed if self.world.culls(pairs, compiling=True) else self._observe_placed
         seen = observe(placed_rows, self.dynamics)
         self._goal_dist[rows] = seen["goal_dist"]
+        put("_goal_polar", rows, seen["goal_polar"])
         put("_scans", rows, seen["scan"].unsqueeze(-2).expand(-1, -1, self._scans.shape[-2], -1))
         if self.adversarial:
             self._adv_dist[rows] = seen["adv_dist"]
@@ -397,7 +399,7 @@ class NavigationGame(EnvBase):
         )
         self._pose, self._velocity, self._active = out["pose"], out["velocity"], out["active"]
         self._goal_dist, self._adv_dist, self._steps = out["goal_dist"], out["adv_dist"], out["steps"]
-        self._scans = out["scans"]
+        self._scans, self._goal_polar = out["scans"], out["goal_polar"]
         if m:
             self._adv_obs_agents, self._adv_obs_goal = out["adv_agents"], out["adv_goal"]
         return self._output(out["terminated"], out["truncated"], out["nav_info"], out.get("adv_info"))
@@ -501,7 +503,7 @@ class NavigationGame(EnvBase):
             return {
                 "lidar": self._scans,
                 "velocity": self._velocity[:, :k],
-                "goal_polar": goal_polar(self._pose[:, :k], self._goal),
+                "goal_polar": self._goal_polar,
             }
         return {
             "agents": self._adv_obs_agents,
