@@ -1,0 +1,4 @@
+- experiment=robust
+- seed=2
+- schedule=linear
+- schedule.horizon=330
