@@ -1,0 +1,4 @@
+- experiment=robust
+- seed=1
+- schedule=sigmoid
+- model.privileged_actor=true
