@@ -158,39 +158,6 @@ class NavigatorCriticNet(_EncodedHead):
         self.head = ValueHead(self.cfg.hidden)
 
 
-def privileged_features(pose: Tensor, velocity: Tensor, active: Tensor, tau: Tensor, paradigm: Tensor,
-                        opponent: Tensor, n_paradigms: int, n_opponents: int) -> Tensor:  # fmt: skip
-    """What the protagonist's critic may know and its LIDAR does not: ``[*B, M * 5 + 1 + P + O]``.
-
-    pose ``[*B, N, 3]``, velocity ``[*B, N, 2]`` (v, omega), active ``[*B, N]``, tau / paradigm /
-    opponent ``[*B, 1]``; agent 0 is the protagonist. Per adversary (agent order): position (m)
-    and velocity (m/s) relative to the protagonist in its frame, and 1 if it is in the world (all
-    zeros once removed); then tau and one-hot paradigm and opponent codes.
-    """
-    heading = pose[..., :1, 2]
-    cos, sin = heading.cos(), heading.sin()
-
-    def local(x: Tensor, y: Tensor) -> Tensor:
-        return torch.stack((cos * x + sin * y, -sin * x + cos * y), -1)
-
-    d = pose[..., 1:, :2] - pose[..., :1, :2]
-    speed = velocity[..., 0]
-    vx, vy = speed * pose[..., 2].cos(), speed * pose[..., 2].sin()
-    rel_v = torch.stack((vx[..., 1:] - vx[..., :1], vy[..., 1:] - vy[..., :1]), -1)
-    here = active[..., 1:, None].to(pose.dtype)
-    per_adv = torch.cat((local(d[..., 0], d[..., 1]), local(rel_v[..., 0], rel_v[..., 1]), here), -1) * here
-    one_hot = torch.nn.functional.one_hot
-    return torch.cat(
-        (
-            per_adv.flatten(-2),
-            tau.to(pose.dtype),
-            one_hot(paradigm.squeeze(-1).long(), n_paradigms).to(pose.dtype),
-            one_hot(opponent.squeeze(-1).long(), n_opponents).to(pose.dtype),
-        ),
-        -1,
-    )
-
-
 def relative_agents(
     pose: Tensor, velocity: Tensor, active: Tensor, n_navigators: int
 ) -> tuple[Tensor, Tensor]:
@@ -218,6 +185,30 @@ def relative_agents(
     return features, present
 
 
+def privileged_features(pose: Tensor, velocity: Tensor, active: Tensor, tau: Tensor, paradigm: Tensor,
+                        opponent: Tensor, n_paradigms: int, n_opponents: int) -> Tensor:  # fmt: skip
+    """What the protagonist's critic may know and its LIDAR does not: ``[*B, M * 5 + 1 + P + O]``.
+
+    pose ``[*B, N, 3]``, velocity ``[*B, N, 2]`` (v, omega), active ``[*B, N]``, tau / paradigm /
+    opponent ``[*B, 1]``; agent 0 is the protagonist. Per adversary (agent order): position (m)
+    and velocity (m/s) relative to the protagonist in its frame, and 1 if it is in the world (all
+    zeros once removed); then tau and one-hot paradigm and opponent codes.
+    """
+    seen, present = relative_agents(pose, velocity, active, 1)
+    here = present[..., 0, 1:, None].to(pose.dtype)  # the adversaries, seen from the protagonist
+    per_adv = torch.cat((seen[..., 0, 1:, :], here), -1)
+    one_hot = torch.nn.functional.one_hot
+    return torch.cat(
+        (
+            per_adv.flatten(-2),
+            tau.to(pose.dtype),
+            one_hot(paradigm.squeeze(-1).long(), n_paradigms).to(pose.dtype),
+            one_hot(opponent.squeeze(-1).long(), n_opponents).to(pose.dtype),
+        ),
+        -1,
+    )
+
+
 class AgentSetEncoder(nn.Module):
     """Agents seen by each navigator (:func:`relative_agents`) -> ``[*B, K, H]``: one MLP for every
     agent, max-pooled over the present ones (zeros when none is), so any number of agents."""
@@ -227,8 +218,7 @@ class AgentSetEncoder(nn.Module):
         self.mlp = nn.Sequential(nn.Linear(4, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU())
 
     def forward(self, features: Tensor, present: Tensor) -> Tensor:
-        encoded = self.mlp(features).masked_fill(~present[..., None], float("-inf"))
-        pooled = encoded.amax(-2) if encoded.shape[-2] else encoded.sum(-2)
+        pooled = self.mlp(features).masked_fill(~present[..., None], float("-inf")).amax(-2)
         return torch.where(present.any(-1, keepdim=True), pooled, torch.zeros_like(pooled))
 
 

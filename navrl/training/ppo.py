@@ -305,8 +305,10 @@ class PPOLearner:
         self, learner: GroupLearner, batch: TensorDictBase, scene: TensorDictBase | None = None
     ) -> dict[str, float]:
         name = learner.group
-        total, stats = (None, {}) if learner.paradigms is None else self._paradigm_terms(learner, batch)
-        parts = [(name, learner.loss, 1.0, batch)] if learner.paradigms is None else []
+        if learner.paradigms is None:
+            total, stats, parts = None, {}, [(name, learner.loss, 1.0, batch)]
+        else:  # per-paradigm nets: one unreduced pass, reduced per paradigm
+            (total, stats), parts = self._paradigm_terms(learner, batch), []
         if scene is not None:
             parts.append((f"{name}/scene", self.scene.loss, self.scene_weight, scene))
         for label, loss_module, weight, part in parts:
