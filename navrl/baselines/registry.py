@@ -15,11 +15,14 @@ from omegaconf import OmegaConf
 from tensordict.nn import TensorDictModuleBase
 
 from navrl.config.controller_schema import (
+    CELL_ONLY_CONTROLLERS,
     CADRLConfig,
+    ClairvoyantConfig,
     OracleConfig,
     ORCAConfig,
     StraightConfig,
     validate_cadrl,
+    validate_clairvoyant,
     validate_oracle,
     validate_orca,
     validate_straight,
@@ -46,6 +49,12 @@ def _oracle(env: EnvConfig, cfg: OracleConfig) -> TensorDictModuleBase:
     from navrl.baselines.oracle import oracle_controller
 
     return oracle_controller(env, cfg)
+
+
+def _clairvoyant(env: EnvConfig, cfg: ClairvoyantConfig) -> TensorDictModuleBase:
+    from navrl.baselines.clairvoyant import clairvoyant_controller
+
+    return clairvoyant_controller(env, cfg)
 
 
 def _cadrl(env: EnvConfig, cfg: CADRLConfig) -> TensorDictModuleBase:
@@ -75,7 +84,9 @@ CONTROLLERS: dict[str, ControllerSpec] = {
     "oracle_lidar_range": ControllerSpec(
         OracleConfig, validate_oracle, _oracle, {"name": "oracle_lidar_range", "sensing": "lidar_range"}
     ),
+    "clairvoyant": ControllerSpec(ClairvoyantConfig, validate_clairvoyant, _clairvoyant),
 }
+CELL_ONLY = CELL_ONLY_CONTROLLERS
 
 
 def _check_name(name: str) -> ControllerSpec:
@@ -110,7 +121,9 @@ def make_controller(name: str, game_cfg: GameConfig | EnvConfig, **options: Any)
     """A TensorDictModule writing ``("navigator", "action")`` ``[*B, K, 2]`` (v m/s, omega rad/s).
 
     ``name``: straight, orca, orca_authors, cadrl, oracle (a privileged planner: a ceiling),
-    oracle_lidar_range (the same planner seeing adversaries only within the LIDAR's range).
+    oracle_lidar_range (the same planner seeing adversaries only within the LIDAR's range),
+    clairvoyant (a rollout planner over the game itself; evaluation cells bind it to their
+    adversaries, see :data:`CELL_ONLY`).
     ``game_cfg``: the env's GameConfig (or its EnvConfig), for dt and command limits.
     ``options``: that controller's config keys.
     """

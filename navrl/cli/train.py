@@ -17,7 +17,7 @@ from navrl.machine import describe_machine
 @hydra.main(config_path=str(CONF_DIR), config_name="train", version_base=None)
 def main(cfg: DictConfig) -> float:
     """Builds the trainer from the composed config, trains, prints a summary; returns success."""
-    from navrl.baselines import available_controllers, make_controller
+    from navrl.baselines import CELL_ONLY, available_controllers, make_controller
     from navrl.config.schema import fail
     from navrl.sim.layouts import LayoutError
     from navrl.training import Trainer
@@ -29,8 +29,9 @@ def main(cfg: DictConfig) -> float:
         train_cfg = to_train_config(cfg)
         name = train_cfg.teacher.controller
         # The teacher comes from the baselines layer, which training does not import.
-        if name is not None and name not in available_controllers():
-            fail("teacher.controller", name, f"one of {available_controllers()} or null")
+        teachers = [c for c in available_controllers() if c not in CELL_ONLY]
+        if name is not None and name not in teachers:
+            fail("teacher.controller", name, f"one of {teachers} or null")
         teacher = make_controller(name, train_cfg.game()) if name is not None else None
         summary = Trainer(train_cfg, run_dir, teacher=teacher).run()
     except (ConfigError, CheckpointError, LayoutError) as err:

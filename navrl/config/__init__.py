@@ -11,7 +11,13 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import DictConfig, OmegaConf
 
-from navrl.config.controller_schema import CADRLConfig, OracleConfig, ORCAConfig, StraightConfig
+from navrl.config.controller_schema import (
+    CADRLConfig,
+    ClairvoyantConfig,
+    OracleConfig,
+    ORCAConfig,
+    StraightConfig,
+)
 from navrl.config.model_schema import ModelConfig
 from navrl.config.schema import (
     LAYOUTS,
@@ -63,6 +69,7 @@ def register_configs() -> None:
     cs.store(group="logger", name="logger_schema", node=LoggerConfig)
     cs.store(group="controller", name="straight_schema", node=StraightConfig)
     cs.store(group="controller", name="oracle_schema", node=OracleConfig)
+    cs.store(group="controller", name="clairvoyant_schema", node=ClairvoyantConfig)
     cs.store(group="controller", name="orca_schema", node=ORCAConfig)
     cs.store(group="controller", name="cadrl_schema", node=CADRLConfig)
     cs.store(name="game_schema", node=GameConfig)

@@ -57,6 +57,38 @@ class OracleConfig:
 
 
 ORACLE_SENSING = ("full", "lidar_range")
+# Controllers that plan with the cell's own env and adversaries (``bind(game, adversary)``): they
+# run in evaluation cells only, never as a teacher or as the frozen side of a training run.
+CELL_ONLY_CONTROLLERS = ("clairvoyant",)
+
+
+@dataclass
+class ClairvoyantConfig:
+    """A rollout planner whose model is the game itself: a ceiling, not a deployable robot.
+
+    At every env step it branches each running episode into ``samples`` copies of every candidate
+    (the exact state, loaded into its own copy of the env) and plays them ``horizon_steps`` env
+    steps ahead with the cell's own adversary driver (the same networks or scripted strategies,
+    fresh noise and sampled actions). A candidate holds one of the ``n_speeds`` x ``n_turns``
+    constant commands for each of ``commit_steps`` steps (0: not at all), then heads straight for
+    the goal. Cost, averaged over the samples: a collision ``collision_cost``, an arrival
+    ``-arrival_bonus`` (both larger when earlier), ``-progress_weight`` per m towards the goal, and
+    ``clearance_weight`` per m per s of clearance below ``margin`` m. The rollouts never read the
+    robot's LIDAR, so its copy scans ``lidar_beams`` beams.
+    """
+
+    name: str = "clairvoyant"
+    n_speeds: int = 5
+    n_turns: int = 7
+    horizon_steps: int = 24
+    commit_steps: list[int] = field(default_factory=lambda: [4, 24])
+    samples: int = 2
+    collision_cost: float = 100.0
+    arrival_bonus: float = 20.0
+    progress_weight: float = 1.0
+    margin: float = 0.2
+    clearance_weight: float = 2.0
+    lidar_beams: int = 1
 
 
 @dataclass
@@ -134,6 +166,26 @@ def validate_oracle(cfg: OracleConfig, prefix: str = "controller") -> OracleConf
         fail(f"{prefix}.models", cfg.models, f"a non-empty subset of {list(ORACLE_MODELS)}")
     if cfg.sensing not in ORACLE_SENSING:
         fail(f"{prefix}.sensing", cfg.sensing, f"one of {list(ORACLE_SENSING)}")
+    return cfg
+
+
+def validate_clairvoyant(cfg: ClairvoyantConfig, prefix: str = "controller") -> ClairvoyantConfig:
+    """Checks a ClairvoyantConfig (raises ConfigError naming the key); returns it."""
+    for name in ("n_speeds", "n_turns", "horizon_steps", "samples", "lidar_beams"):
+        value = getattr(cfg, name)
+        if not is_int(value) or value < 1:
+            fail(f"{prefix}.{name}", value, "an integer >= 1")
+    commits = list(cfg.commit_steps)
+    if not commits or any(not is_int(c) or not 0 <= c <= cfg.horizon_steps for c in commits):
+        fail(
+            f"{prefix}.commit_steps",
+            commits,
+            f"a non-empty list of integers in [0, horizon_steps={cfg.horizon_steps}]",
+        )
+    for name in ("collision_cost", "progress_weight"):
+        _positive(prefix, name, getattr(cfg, name))
+    for name in ("arrival_bonus", "margin", "clearance_weight"):
+        _positive(prefix, name, getattr(cfg, name), zero=True)
     return cfg
 
 

@@ -113,6 +113,15 @@ def validate_best_response(cfg: StudyConfig) -> None:
     from navrl.config.schema import ConfigError
 
     br = cfg.best_response
+    from navrl.config.controller_schema import CELL_ONLY_CONTROLLERS
+
+    cell_only = [c for c in cfg.controllers if c in CELL_ONLY_CONTROLLERS]
+    if cell_only:
+        fail(
+            "controllers",
+            cell_only,
+            "controllers that can be frozen in a training run (not the evaluation-only planners)",
+        )
     if br.frames < 1:
         fail("best_response.frames", br.frames, "an integer >= 1 (training frames per controller and seed)")
     if not br.seeds or len(set(br.seeds)) != len(br.seeds):

@@ -83,6 +83,8 @@ def run_cell(scenario: EvalScenario, controller: str, cfg: EvalConfig) -> CellRe
     env = NavigationGame(game)
     navigator = _navigator_driver(scenario, controller, game, cfg)
     adversary = _adversary_driver(scenario, game, cfg)
+    if hasattr(navigator, "bind"):  # a planner over the cell's own game (CELL_ONLY controllers)
+        navigator.bind(game, adversary)
     b, k, keep = cfg.episodes, env.n_navigators, cfg.keep_rows
     # Sampled actions (adversary policies) draw from torch's RNG: seed it for this cell only.
     with torch.random.fork_rng(devices=[]):

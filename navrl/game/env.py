@@ -10,7 +10,7 @@ from torchrl.envs import EnvBase
 from navrl.config.schema import PARADIGMS, POOL_CODE_BASE, SCRIPTED_STRATEGIES, GameConfig, validate
 from navrl.game.aggressiveness import aggressiveness
 from navrl.game.dynamics import GameDynamics
-from navrl.game.observations import adversary_view_size
+from navrl.game.observations import adversary_view_size, goal_polar
 from navrl.game.rewards import ADVERSARY_TERMS, NAVIGATOR_TERMS
 from navrl.game.specs import make_specs
 from navrl.game.toolchain import compile_blocker, compile_usable
@@ -335,6 +335,60 @@ class NavigationGame(EnvBase):
             self._adv_dist[rows] = seen["adv_dist"]
             put("_adv_obs_agents", rows, seen["adv_agents"])
             put("_adv_obs_goal", rows, seen["adv_goal"])
+
+    @torch.no_grad()
+    def load_state(self, state: TensorDictBase) -> TensorDictBase:
+        """Sets every row to ``state`` ``[B]`` (entries as the env's own ``("state", ...)``: pose
+        ``[B, N, 3]``, velocity ``[B, N, 2]``, goal ``[B, K, 2]``, half_size ``[B, N]``, tau ``[B, 1]``,
+        active ``[B, N]``; step_count, paradigm, opponent, opponent_draw ``[B, 1]`` optional) and returns
+        what it observes, shaped as a reset's output. For planners that branch running episodes:
+        unlike an explicit-placement reset it keeps velocities and removed agents and checks no
+        overlap (a state the env produced may end in contact); every LIDAR frame holds the current scan."""
+        b, n, k = self.batch_size[0], self.n_agents, self.n_navigators
+        shapes = {
+            "pose": (b, n, 3),
+            "velocity": (b, n, 2),
+            "goal": (b, k, 2),
+            "half_size": (b, n),
+            "tau": (b, 1),
+            "active": (b, n),
+        }
+        optional = {"step_count": "_steps", "paradigm": "paradigm", "opponent": "_opponent",
+                    "opponent_draw": "_opponent_draw"}  # fmt: skip
+        values = {}
+        for name, shape in shapes.items():
+            t = state.get(name, None)
+            if t is None:
+                raise ValueError(f"load_state needs ('state', '{name}') {list(shape)}")
+            if tuple(t.shape) != shape:
+                raise ValueError(f"('state', '{name}') must have shape {list(shape)}, got {list(t.shape)}")
+            if t.is_floating_point() and not torch.isfinite(t).all():
+                raise ValueError(f"('state', '{name}') holds NaN or inf")
+            values[name] = t.to(self.device)
+        pose, goal = values["pose"].float(), values["goal"].float()
+        half, tau = values["half_size"].float(), values["tau"].float().reshape(b)
+        active = values["active"].bool()
+        self._pose, self._velocity, self._goal = pose, values["velocity"].float(), goal
+        self._half, self._tau_active, self._active = half, tau, active
+        self._steps = torch.zeros(b, dtype=torch.int64, device=self.device)
+        for name, buffer in optional.items():
+            t = state.get(name, None)
+            if t is not None:
+                setattr(self, buffer, t.to(self.device, getattr(self, buffer).dtype).reshape(b))
+        lidar_normal, lidar_uniform = self._lidar_draws(b)
+        noise = self._noise(b) if self.adversarial else None
+        # Removed adversaries are absent from every view, as after the step that removed them.
+        present = active if self.adversarial else None
+        scan = self.world.scan(pose, half, k, present, lidar_normal, lidar_uniform)
+        self._scans = scan.unsqueeze(-2).expand(-1, -1, self._scans.shape[-2], -1).clone()
+        self._goal_dist = torch.linalg.vector_norm(pose[:, :k, :2] - goal, dim=-1)
+        self._goal_polar = goal_polar(pose[:, :k], goal)
+        if self.adversarial:
+            self._adv_dist = torch.linalg.vector_norm(pose[:, k:, :2] - pose[:, :1, :2], dim=-1)
+            agents, goal_seen = self.dynamics.adversary_view(pose, goal, tau, noise, active)
+            self._adv_obs_agents, self._adv_obs_goal = agents, goal_seen
+        zeros = torch.zeros(b, dtype=torch.bool, device=self.device)
+        return self._output(zeros, zeros, None, None)
 
     def _draw_opponents(self, rows: Tensor) -> Tensor:
         """Each reset row's tau ``[R]`` (rehearsal: U[0, tau] with probability tau_rehearsal) and its

@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 import torch
 
-from navrl.baselines import available_controllers, make_controller
+from navrl.baselines import CELL_ONLY, available_controllers, make_controller
+from navrl.evaluation.controllers import build_adversary
 from navrl.sim import wrap_angle
 from tests.conftest import make_env
 
@@ -13,11 +14,13 @@ from tests.conftest import make_env
 @pytest.mark.parametrize("scenario", ["swap6", "chasing"])
 @pytest.mark.parametrize("name", available_controllers())
 def test_controller_writes_actions_within_limits(name, scenario):
-    if name.startswith("oracle") and scenario == "swap6":
+    if (name.startswith("oracle") or name in CELL_ONLY) and scenario == "swap6":
         pytest.skip("the oracles plan against adversaries (tests/baselines/test_oracle.py)")
     env = make_env(scenario, num_envs=3)
     lim = env.cfg.env.limits
     ctrl = make_controller(name, env.cfg)
+    if name in CELL_ONLY:  # its model of the adversaries: standing still, as they do below
+        ctrl.bind(env.cfg, build_adversary("still", env.cfg))
     td = env.reset()
     start = td["state", "pose"][:, : env.n_navigators].clone()
     for _ in range(15):

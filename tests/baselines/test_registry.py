@@ -15,13 +15,14 @@ from navrl.config.schema import GameConfig
 
 
 def test_names():
-    names = ["cadrl", "oracle", "oracle_lidar_range", "orca", "orca_authors", "straight"]
+    names = ["cadrl", "clairvoyant", "oracle", "oracle_lidar_range", "orca", "orca_authors", "straight"]
     assert available_controllers() == names
 
 
 def test_unknown_name_lists_the_available_ones():
     with pytest.raises(
-        ValueError, match=r"unknown controller 'rvo'.*cadrl, oracle, oracle_lidar_range, orca, orca_authors"
+        ValueError,
+        match=r"unknown controller .rvo.*cadrl, clairvoyant, oracle, oracle_lidar_range, orca, orca_authors",
     ):
         make_controller("rvo", GameConfig())
 

@@ -135,6 +135,12 @@ def test_bad_best_response_keys_name_the_key(change, key):
         validate_study(study)
 
 
+def test_best_response_refuses_an_evaluation_only_planner():
+    study = StudyConfig(kind="best_response", controllers=["orca", "clairvoyant"])
+    with pytest.raises(ConfigError, match=r"controllers=\['clairvoyant'\]"):
+        validate_study(study)
+
+
 def test_cli_runs_a_tiny_study(tmp_path):
     policy = save_tiny_policy(tmp_path / "tiny.pt")
     run = tmp_path / "run"

@@ -130,7 +130,8 @@ def test_a_teacher_needs_adversaries_and_a_module(tmp_path):
         Trainer(tiny_config(), tmp_path, teacher=ConstantTeacher())
 
 
-def test_cli_refuses_an_unknown_teacher_in_one_line(tmp_path):
+@pytest.mark.parametrize("name", ["xray", "clairvoyant"])  # unknown; known but evaluation-only
+def test_cli_refuses_an_unknown_teacher_in_one_line(tmp_path, name):
     env = {**os.environ, "WANDB_MODE": "offline"}
     out = subprocess.run(
         [
@@ -138,7 +139,7 @@ def test_cli_refuses_an_unknown_teacher_in_one_line(tmp_path):
             "-m",
             "navrl.cli.train",
             *TINY,
-            "teacher.controller=xray",
+            f"teacher.controller={name}",
             f"hydra.run.dir={tmp_path}",
         ],
         capture_output=True,
@@ -148,5 +149,6 @@ def test_cli_refuses_an_unknown_teacher_in_one_line(tmp_path):
     )
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
-    assert lines[-1].startswith("navrl-train: invalid config value teacher.controller='xray'"), out.stderr
-    assert "oracle" in lines[-1] and "Traceback" not in out.stderr
+    assert lines[-1].startswith(f"navrl-train: invalid config value teacher.controller='{name}'"), out.stderr
+    assert "oracle" in lines[-1] and "clairvoyant" not in lines[-1].split("allowed", 1)[-1]
+    assert "Traceback" not in out.stderr
