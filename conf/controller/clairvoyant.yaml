@@ -18,4 +18,5 @@ arrival_bonus: 20.0
 progress_weight: 1.0   # per m towards the goal over the horizon
 margin: 0.2            # m of clearance below which ...
 clearance_weight: 2.0  # ... each m costs this much per s
+risk: mean             # a candidate's samples combined: mean, or worst (the costliest)
 lidar_beams: 1         # the rollouts never read the robot's LIDAR

@@ -121,7 +121,9 @@ class ClairvoyantPlanner(TensorDictModuleBase):
                 break
             out = nxt
         cost = cost - cfg.progress_weight * (start - end)
-        best = cost.reshape(-1, c, s).mean(-1).argmin(-1)  # [P]
+        per_sample = cost.reshape(-1, c, s)
+        score = per_sample.amax(-1) if cfg.risk == "worst" else per_sample.mean(-1)
+        best = score.argmin(-1)  # [P]
         return first.reshape(-1, c, s, 2)[torch.arange(best.numel(), device=best.device), best, 0]
 
     @torch.no_grad()

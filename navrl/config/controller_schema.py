@@ -60,6 +60,7 @@ ORACLE_SENSING = ("full", "lidar_range")
 # Controllers that plan with the cell's own env and adversaries (``bind(game, adversary)``): they
 # run in evaluation cells only, never as a teacher or as the frozen side of a training run.
 CELL_ONLY_CONTROLLERS = ("clairvoyant",)
+CLAIRVOYANT_RISK = ("mean", "worst")
 
 
 @dataclass
@@ -73,8 +74,9 @@ class ClairvoyantConfig:
     constant commands for each of ``commit_steps`` steps (0: not at all), then heads straight for
     the goal. Cost, averaged over the samples: a collision ``collision_cost``, an arrival
     ``-arrival_bonus`` (both larger when earlier), ``-progress_weight`` per m towards the goal, and
-    ``clearance_weight`` per m per s of clearance below ``margin`` m. The rollouts never read the
-    robot's LIDAR, so its copy scans ``lidar_beams`` beams.
+    ``clearance_weight`` per m per s of clearance below ``margin`` m. ``risk`` combines a
+    candidate's samples: ``mean`` (risk-neutral) or ``worst`` (the costliest sample). The rollouts
+    never read the robot's LIDAR, so its copy scans ``lidar_beams`` beams.
     """
 
     name: str = "clairvoyant"
@@ -88,6 +90,7 @@ class ClairvoyantConfig:
     progress_weight: float = 1.0
     margin: float = 0.2
     clearance_weight: float = 2.0
+    risk: str = "mean"
     lidar_beams: int = 1
 
 
@@ -186,6 +189,8 @@ def validate_clairvoyant(cfg: ClairvoyantConfig, prefix: str = "controller") -> 
         _positive(prefix, name, getattr(cfg, name))
     for name in ("arrival_bonus", "margin", "clearance_weight"):
         _positive(prefix, name, getattr(cfg, name), zero=True)
+    if cfg.risk not in CLAIRVOYANT_RISK:
+        fail(f"{prefix}.risk", cfg.risk, f"one of {list(CLAIRVOYANT_RISK)}")
     return cfg
 
 

@@ -103,6 +103,8 @@ def test_clairvoyant_options_are_validated():
         controller_config("clairvoyant", commit_steps=[30])
     with pytest.raises(ConfigError, match=r"controller\.samples"):
         controller_config("clairvoyant", samples=0)
+    with pytest.raises(ConfigError, match=r"controller\.risk='median'.*mean.*worst"):
+        controller_config("clairvoyant", risk="median")
 
 
 def test_an_eval_cell_binds_the_planner_to_its_adversaries():
