@@ -18,6 +18,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torch import Tensor
 
+from navrl.baselines.oracle import command_grid
 from navrl.baselines.straight import straight_to_goal_command
 from navrl.config.controller_schema import ClairvoyantConfig
 from navrl.config.schema import EnvConfig, GameConfig
@@ -37,10 +38,7 @@ class ClairvoyantPlanner(TensorDictModuleBase):
     def __init__(self, env: EnvConfig, cfg: ClairvoyantConfig) -> None:
         super().__init__()
         self.env, self.cfg = env, cfg
-        lim = env.limits
-        v = torch.linspace(lim.navigator_v_min, lim.navigator_v_max, cfg.n_speeds)
-        w = torch.linspace(-lim.navigator_omega_max, lim.navigator_omega_max, cfg.n_turns)
-        grid = torch.cartesian_prod(v, w)  # [Q, 2]
+        grid = command_grid(env, cfg.n_speeds, cfg.n_turns)  # [Q, 2]
         commands, commits = [], []
         for steps in dict.fromkeys(cfg.commit_steps):  # commit 0: one candidate, straight to the goal
             held = grid if steps else grid[:1]

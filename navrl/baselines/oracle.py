@@ -22,6 +22,15 @@ from navrl.sim import unicycle_step
 NAV = "navigator"
 
 
+def command_grid(env: EnvConfig, n_speeds: int, n_turns: int) -> Tensor:
+    """Every (v m/s, omega rad/s) pair ``[n_speeds * n_turns, 2]`` of evenly spaced values over the
+    robot's command box: the planners' candidate commands."""
+    lim = env.limits
+    v = torch.linspace(lim.navigator_v_min, lim.navigator_v_max, n_speeds)
+    w = torch.linspace(-lim.navigator_omega_max, lim.navigator_omega_max, n_turns)
+    return torch.cartesian_prod(v, w)
+
+
 class OraclePlanner(TensorDictModuleBase):
     """Writes ``("navigator", "action")`` ``[B, 1, 2]`` for the protagonist (agent 0) of
     adversarial rows from ``("state", ...)``: see :class:`~navrl.config.controller_schema.OracleConfig`."""
@@ -29,10 +38,8 @@ class OraclePlanner(TensorDictModuleBase):
     def __init__(self, env: EnvConfig, cfg: OracleConfig) -> None:
         super().__init__()
         self.env, self.cfg = env, cfg
-        lim = env.limits
-        v = torch.linspace(lim.navigator_v_min, lim.navigator_v_max, cfg.n_speeds)
-        w = torch.linspace(-lim.navigator_omega_max, lim.navigator_omega_max, cfg.n_turns)
-        self.register_buffer("candidates", torch.cartesian_prod(v, w), persistent=False)  # [C, 2]
+        grid = command_grid(env, cfg.n_speeds, cfg.n_turns)
+        self.register_buffer("candidates", grid, persistent=False)  # [C, 2]
         self.scripted = ScriptedAdversary(env)
         self.in_keys = [("state", k) for k in ("pose", "velocity", "goal", "half_size", "tau", "active")]
         self.in_keys.append(("navigator", "observation", "velocity"))
