@@ -92,7 +92,7 @@ class ClairvoyantPlanner(TensorDictModuleBase):
         end = start.clone()
         cost = torch.zeros(r, device=flat.device)
         ended = torch.zeros(r, dtype=torch.bool, device=flat.device)
-        first = command[:, 0]
+        first = torch.empty(0)  # the command of step 0, set in the loop (horizon_steps >= 1)
         for h in range(h_max):
             to_goal = straight_to_goal_command(
                 out.get((NAV, "observation", "goal_polar")), lim.navigator_v_max, lim.navigator_omega_max
