@@ -17,6 +17,9 @@ iterations: 100
 checkpoint_every: 10
 eval_episodes: 200
 resume: null
+# A shipped policy name or policy.pt whose actors start the run (fine-tuning); critics, optimisers,
+# tau and counters start fresh. resume wins where both are given.
+init_from: null
 threads: 0
 train_device: cpu  # models, GAE, losses; collector.device is where envs step ("auto": cuda if present)
 

@@ -227,6 +227,10 @@ class TrainConfig:
     checkpoint_every: int = 10
     eval_episodes: int = 200
     resume: str | None = None
+    # A shipped policy name or a policy.pt whose actors start this run (fine-tuning): the navigator
+    # actor, and the adversary actor where the file has one; critics, optimisers, tau and counters
+    # start fresh. With ``resume`` the checkpoint wins and this is not read.
+    init_from: str | None = None
     threads: int = 0  # torch intra-op threads in the trainer; 0 keeps torch's default
     train_device: str = "cpu"  # where models, GAE and losses run ("auto": cuda when available)
 
@@ -412,6 +416,8 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
         fail("checkpoint_every", cfg.checkpoint_every, "an integer >= 1")
     if cfg.threads < 0:
         fail("threads", cfg.threads, "an integer >= 0")
+    if cfg.init_from is not None and (not isinstance(cfg.init_from, str) or not cfg.init_from.strip()):
+        fail("init_from", cfg.init_from, "a shipped policy name or a policy .pt path, or null")
     validate_validation(cfg.validation)
     validate_scene_rows(cfg)
     validate_pool(cfg)

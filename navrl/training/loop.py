@@ -111,6 +111,8 @@ class Trainer:
             self.modules["adversary_critic"] = make_adversary_critic(obs, cfg.model, len(PARADIGMS))
         for module in self.modules.values():
             module.to(self.device)
+        # Before the pool: its snapshots start as copies of the (initialised) adversary actor.
+        self.initialised_from = self._init_actors(cfg.init_from) if cfg.init_from and not cfg.resume else []
         s = cfg.schedule
         self.schedule = Schedule(s.name, s.horizon, s.temperature, s.center, s.value, s.levels)
         self.clock = PathClock(
@@ -470,6 +472,25 @@ class Trainer:
                 "validation_best": self.best,
             },
         )
+
+    def _init_actors(self, source: str) -> list[str]:
+        """Loads the actors of a shipped name or policy file into this run's actors (``init_from``);
+        returns the names loaded. Raises CheckpointError when the file is unusable, holds no actor
+        this run trains, or its actors do not fit this run's env and model."""
+        from navrl.training.pretrained import pretrained_path
+
+        path = pretrained_path(source) or Path(source)
+        states = load_checkpoint(path).get("modules", {})
+        wanted = {
+            name: module
+            for name, module in self.modules.items()
+            if name in ("navigator_actor", "adversary_actor") and name in states
+        }
+        if not wanted:
+            trained = [n for n in self.modules if n.endswith("_actor")]
+            raise CheckpointError(f"init_from {source!r} holds none of this run's actors {trained}")
+        load_modules(wanted, states, f"init_from {source}")
+        return list(wanted)
 
     def load(self, path: str | Path) -> None:
         """Restores a checkpoint written by :meth:`save` (raises CheckpointError when unusable)."""
