@@ -1,0 +1,4 @@
+- experiment=robust_long
+- seed=0
+- schedule=linear
+- schedule.horizon=660
