@@ -1,0 +1,5 @@
+- experiment=robust_long
+- seed=0
+- init_from=navrl_robust_long
+- schedule=constant
+- iterations=100
