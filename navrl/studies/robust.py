@@ -174,22 +174,23 @@ def run_cells(study: StudyConfig, cache_dir: Path, progress: bool = True) -> lis
 
 def saved_cells(paths: list[str], controllers: list[str]) -> list[dict[str, Any]]:
     """The cells of ``controllers`` (labels) from saved ``robust.json`` files, in ``controllers``
-    order; a label's cells come from the first file that has any."""
-    found: dict[str, list[dict[str, Any]]] = {}
+    order. A label's cells are joined over the files (a suite run in ``suite.only`` parts); where
+    two files hold the same (set, scenario) cell of a label, the first file's is kept."""
+    found: dict[str, dict[tuple[Any, Any], dict[str, Any]]] = {}
     for path in paths:
         try:
             cells = json.loads(Path(path).read_text())["cells"]
-        except (OSError, ValueError, KeyError, TypeError) as err:
+            for c in cells:
+                found.setdefault(c["controller"], {}).setdefault((c.get("set"), c["scenario"]), c)
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
             raise ConfigError(
                 f"suite.from_results: {path} is not a robust.json of navrl-study robust ({err})"
             ) from err
-        for name in {c["controller"] for c in cells} - set(found):
-            found[name] = [c for c in cells if c["controller"] == name]
     labels = unique_labels(list(controllers))
     missing = [labels[c] for c in controllers if labels[c] not in found]
     if missing:
         raise ConfigError(f"suite.from_results: no cells for {missing} (the files hold {sorted(found)})")
-    return [cell for c in controllers for cell in found[labels[c]]]
+    return [cell for c in controllers for cell in found[labels[c]].values()]
 
 
 def successes(record: dict[str, Any]) -> tuple[int, int]:

@@ -273,3 +273,29 @@ def test_adversaries_only_copy_keeps_the_weights_and_drops_the_navigator(tmp_pat
     assert pretrained_path("suite/no_such_set") is None
     with pytest.raises(ConfigError, match="is not shipped"):
         check_adversary("suite/no_such_set")
+
+
+def test_saved_cells_join_a_suite_run_in_parts_and_keep_the_first_copy_of_a_cell(tmp_path):
+    from navrl.studies.robust import saved_cells
+
+    def cell(label, set_name, scenario, rate):
+        return {"controller": label, "set": set_name, "scenario": scenario, "success_rate": rate}
+
+    first = tmp_path / "first.json"
+    first.write_text(
+        json.dumps({"cells": [cell("a", "lead_1.0", "chasing", 0.5), cell("b", "lead_1.0", "chasing", 0.1)]})
+    )
+    second = tmp_path / "second.json"
+    second.write_text(
+        json.dumps({"cells": [cell("a", "lead_1.0", "chasing", 0.9), cell("a", "still", "crossing", 0.7)]})
+    )
+    joined = saved_cells([str(first), str(second)], ["a"])
+    assert [(c["set"], c["scenario"], c["success_rate"]) for c in joined] == [
+        ("lead_1.0", "chasing", 0.5),  # the first file's copy of a cell both hold
+        ("still", "crossing", 0.7),  # the part only the second file holds
+    ]
+    assert [c["controller"] for c in saved_cells([str(first), str(second)], ["b", "a"])] == ["b", "a", "a"]
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"cells": [1, 2]}))
+    with pytest.raises(ConfigError, match=r"is not a robust\.json"):
+        saved_cells([str(bad)], ["a"])
