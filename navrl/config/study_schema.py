@@ -175,7 +175,8 @@ class SuiteConfig:
     # Hydra's ``+``; the first recipe is the reference of the deltas).
     recipes: dict[str, list[str]] = field(default_factory=dict)
     # Saved results (robust.json of earlier suite runs) to score instead of running cells: the
-    # cells of the labels named in `controllers` are taken from them (the first file that has one).
+    # cells of the labels named in `controllers` are joined over them (a suite run in `only` parts);
+    # where two files hold the same (set, scenario) cell of a label, the first file's is kept.
     from_results: list[str] = field(default_factory=list)
 
     @property
