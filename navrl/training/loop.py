@@ -7,6 +7,7 @@ import dataclasses
 import json
 import math
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -119,6 +120,7 @@ class Trainer:
             s.min_success, s.smoothing, s.min_pace, s.gate, s.slow_smoothing, s.max_progress
         )
         self.tau = CurriculumTau(self.schedule(0)).to(self.device)
+        self._warn_if_never_validated()
         # The navigator that drives the protagonist: trained here, or frozen (never in self.modules,
         # so never checkpointed, exported or handed to the learner).
         self.navigator = (
@@ -472,6 +474,22 @@ class Trainer:
                 "validation_best": self.best,
             },
         )
+
+    def _warn_if_never_validated(self) -> None:
+        """Warns when a fixed schedule never brings tau to ``validation.start_tau``: such a run keeps
+        no best_policy.pt (its last iteration is what ships)."""
+        cfg = self.cfg
+        if cfg.validation.every <= 0 or cfg.schedule.min_success > 0:  # an adaptive clock may lag
+            return
+        end = cfg.iterations if cfg.schedule.unit == "iterations" else cfg.total_frames
+        final = float(self.schedule(end))
+        if final < cfg.validation.start_tau:
+            warnings.warn(
+                f"validation.start_tau={cfg.validation.start_tau} is never reached: the schedule ends at "
+                f"tau {final:.3g}, so no iteration is validated and no best_policy.pt is kept "
+                f"(set validation.start_tau <= {final:.3g})",
+                stacklevel=2,
+            )
 
     def _init_actors(self, source: str) -> list[str]:
         """Loads the actors of a shipped name or policy file into this run's actors (``init_from``);

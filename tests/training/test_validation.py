@@ -185,3 +185,17 @@ def test_ship_takes_the_selected_iteration(tmp_path):
     Trainer(cfg, tmp_path).run()
     (shipped,) = [p for p in ship(tmp_path, "tiny", tmp_path / "ship") if p.suffix == ".pt"]
     assert shipped.read_bytes() == (tmp_path / "best_policy.pt").read_bytes()
+
+
+def test_a_schedule_that_never_reaches_start_tau_warns_at_start_up(tmp_path):
+    import warnings as _warnings
+
+    from tests.training.conftest import tiny_config
+
+    never = ("schedule=linear", "schedule.horizon=1000", "validation.every=1")
+    with pytest.warns(UserWarning, match=r"validation\.start_tau=1\.0 is never reached"):
+        Trainer(tiny_config(*never), tmp_path / "a")
+    with _warnings.catch_warnings():
+        _warnings.simplefilter("error", UserWarning)
+        Trainer(tiny_config(*never, "validation.start_tau=0.0"), tmp_path / "b")
+        Trainer(tiny_config("schedule=linear", "schedule.horizon=2", "validation.every=1"), tmp_path / "c")
