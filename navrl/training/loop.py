@@ -120,7 +120,6 @@ class Trainer:
             s.min_success, s.smoothing, s.min_pace, s.gate, s.slow_smoothing, s.max_progress
         )
         self.tau = CurriculumTau(self.schedule(0)).to(self.device)
-        self._warn_if_never_validated()
         # The navigator that drives the protagonist: trained here, or frozen (never in self.modules,
         # so never checkpointed, exported or handed to the learner).
         self.navigator = (
@@ -156,6 +155,7 @@ class Trainer:
             if cfg.validation.every > 0 and not self.frozen
             else None
         )
+        self._warn_if_never_validated()
         # The best validation so far: {"iteration", "score", "tau"} (None: none yet).
         self.best: dict[str, float] | None = None
         self.iteration = 0
@@ -476,10 +476,10 @@ class Trainer:
         )
 
     def _warn_if_never_validated(self) -> None:
-        """Warns when a fixed schedule never brings tau to ``validation.start_tau``: such a run keeps
-        no best_policy.pt (its last iteration is what ships)."""
+        """Warns when a run that validates has a fixed schedule that never brings tau to
+        ``validation.start_tau``: such a run keeps no best_policy.pt (its last iteration ships)."""
         cfg = self.cfg
-        if cfg.validation.every <= 0 or cfg.schedule.min_success > 0:  # an adaptive clock may lag
+        if self.validator is None or cfg.schedule.min_success > 0:  # an adaptive clock may lag
             return
         end = cfg.iterations if cfg.schedule.unit == "iterations" else cfg.total_frames
         final = float(self.schedule(end))
@@ -495,10 +495,9 @@ class Trainer:
         """Loads the actors of a shipped name or policy file into this run's actors (``init_from``);
         returns the names loaded. Raises CheckpointError when the file is unusable, holds no actor
         this run trains, or its actors do not fit this run's env and model."""
-        from navrl.training.pretrained import pretrained_path
+        from navrl.training.pretrained import policy_file
 
-        path = pretrained_path(source) or Path(source)
-        states = load_checkpoint(path).get("modules", {})
+        states = load_checkpoint(policy_file(source)).get("modules", {})
         wanted = {
             name: module
             for name, module in self.modules.items()

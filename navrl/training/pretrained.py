@@ -66,6 +66,18 @@ def pretrained_path(name: str) -> Path | None:
     return path if path.is_file() else None
 
 
+def policy_file(name_or_path: str | Path) -> Path:
+    """The file of a shipped name (no suffix: ``navrl_discrete``) or a ``policy.pt`` path; a name
+    that is not shipped raises CheckpointError listing the shipped ones."""
+    path = Path(name_or_path)
+    if path.suffix:
+        return path
+    shipped = pretrained_path(str(name_or_path))
+    if shipped is None:
+        raise CheckpointError(f"no shipped policy {str(name_or_path)!r}; available: {available()}")
+    return shipped
+
+
 def write_adversaries_only(source: str | Path, dest: str | Path) -> Path:
     """Writes the adversary actor of a policy (a shipped name or a ``.pt`` path) with its config to
     ``dest``: what an adversary set needs, a tenth of the file (no navigator actor). Loading it
@@ -96,12 +108,7 @@ def load_policy(name_or_path: str | Path) -> tuple[dict[str, torch.nn.Module], T
     for multi-robot policies, the navigator for files that hold none (best-response adversaries,
     trained against a frozen navigator, and adversaries-only copies: navrl/pretrained/suite/).
     """
-    path = Path(name_or_path)
-    if not path.suffix:
-        shipped = pretrained_path(str(name_or_path))
-        if shipped is None:
-            raise CheckpointError(f"no shipped policy {str(name_or_path)!r}; available: {available()}")
-        path = shipped
+    path = policy_file(name_or_path)
     payload = load_checkpoint(path)
     cfg = validate_train(
         OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(TrainConfig), payload["config"]))

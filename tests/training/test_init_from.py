@@ -61,6 +61,8 @@ def test_init_from_refuses_missing_mismatched_and_empty_sources(tmp_path):
     _, path = _perturbed_policy(tmp_path)
     with pytest.raises(CheckpointError, match="does not exist"):
         Trainer(tiny_config(f"init_from={tmp_path / 'nope.pt'}"), tmp_path / "a")
+    with pytest.raises(CheckpointError, match="no shipped policy 'navrl_robust_lon'; available"):
+        Trainer(tiny_config("init_from=navrl_robust_lon"), tmp_path / "a2")
     with pytest.raises(CheckpointError, match="does not match this config for 'navigator_actor'"):
         Trainer(tiny_config("model.hidden=64", f"init_from={path}"), tmp_path / "b")
     payload = load_checkpoint(path)
