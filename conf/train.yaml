@@ -56,6 +56,9 @@ scene_rows:
 # Past snapshots of the learned adversaries (env.opponents.pool_fraction of the rows play one).
 pool:
   every: 50           # iterations between snapshots (the oldest of env.opponents.pool_slots goes)
+  # A league: other runs' adversaries (shipped names or policy .pt paths) in the first slots, never
+  # replaced; the other pool_slots rotate snapshots. e.g. "pool.league=[navrl_discrete,runs/a/policy.pt]"
+  league: []
 
 # Imitation of a teacher controller on the navigator's own rows (DAgger-style): the teacher (e.g.
 # the privileged `oracle` planner) labels each collected state with its command, and the actor's

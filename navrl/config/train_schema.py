@@ -186,6 +186,10 @@ class PoolConfig:
     Pooled rows teach the learned adversaries nothing (their actions are not the learner's)."""
 
     every: int = 50  # iterations between snapshots
+    # Other runs' adversaries (shipped names or policy .pt files with an adversary actor) that hold
+    # the first len(league) of env.opponents.pool_slots for the whole run, never replaced: opponent
+    # diversity beyond the run's own history. The other slots rotate snapshots as above.
+    league: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -445,10 +449,22 @@ def validate_teacher(cfg: TrainConfig) -> None:
 
 
 def validate_pool(cfg: TrainConfig) -> None:
-    """Checks ``pool.every`` and that pooled rows have learned adversaries to snapshot."""
+    """Checks ``pool.every``, ``pool.league`` and that pooled rows have learned adversaries to
+    snapshot."""
     if not is_int(cfg.pool.every) or cfg.pool.every < 1:
         fail("pool.every", cfg.pool.every, "an integer >= 1 (iterations between snapshots)")
     fraction = cfg.env.opponents.pool_fraction
+    league = cfg.pool.league
+    if any(not isinstance(entry, str) or not entry.strip() for entry in league):
+        fail("pool.league", league, "shipped policy names or policy .pt paths (no blank entries)")
+    if league and fraction <= 0:
+        fail("pool.league", league, "[] unless env.opponents.pool_fraction > 0 (no row would meet them)")
+    if len(league) > cfg.env.opponents.pool_slots:
+        fail(
+            "pool.league",
+            f"{len(league)} entries",
+            f"at most env.opponents.pool_slots={cfg.env.opponents.pool_slots} (each holds one slot)",
+        )
     adversarial = cfg.scenario.layout == "adversarial" and cfg.scenario.n_adversaries > 0
     if fraction > 0 and not (adversarial and cfg.algo.train_adversaries):
         fail(

@@ -132,7 +132,11 @@ class Trainer:
             parts.append(self.modules["adversary_actor"])
             if game.env.opponents.pool_fraction > 0:
                 # Checkpointed with the modules (a resumed run keeps its snapshots), never exported.
-                pool = AdversaryPool(self.modules["adversary_actor"], game.env.opponents.pool_slots)
+                league = cfg.pool.league
+                slots = game.env.opponents.pool_slots
+                pool = AdversaryPool(self.modules["adversary_actor"], slots, len(league))
+                if not cfg.resume:  # a resumed run restores every slot, league included, from its checkpoint
+                    self._load_league(pool, league)
                 self.modules["adversary_pool"] = pool.to(self.device)
                 parts.append(pool)
             if game.env.opponents.scripted_fraction > 0:
@@ -508,6 +512,19 @@ class Trainer:
             raise CheckpointError(f"init_from {source!r} holds none of this run's actors {trained}")
         load_modules(wanted, states, f"init_from {source}")
         return list(wanted)
+
+    @staticmethod
+    def _load_league(pool: AdversaryPool, league: list[str]) -> None:
+        """Loads each ``pool.league`` entry's adversary actor into the pool's fixed slot of the same
+        index. Raises CheckpointError when a file is unusable, holds no adversary actor, or its
+        actor does not fit this run's env and model."""
+        from navrl.training.pretrained import policy_file
+
+        for slot, source in enumerate(league):
+            states = load_checkpoint(policy_file(source)).get("modules", {})
+            if "adversary_actor" not in states:
+                raise CheckpointError(f"pool.league[{slot}] {source!r} holds no adversary actor")
+            load_modules({"adversary_actor": pool.snapshots[slot]}, states, f"pool.league[{slot}] {source}")
 
     def load(self, path: str | Path) -> None:
         """Restores a checkpoint written by :meth:`save` (raises CheckpointError when unusable)."""

@@ -26,18 +26,23 @@ class AdversaryPool(TensorDictModuleBase):
     slot's.
 
     Every slot starts as ``actor`` as it is now (at the start of training: the untrained adversary).
-    :meth:`snapshot` overwrites the oldest slot in place, so collectors that share this module's
-    memory (or receive its parameters with the policy's weights) see the new snapshot.
+    The first ``fixed`` slots are a league: other runs' adversaries, loaded once by the
+    trainer (``pool.league``) and never replaced. :meth:`snapshot` overwrites the oldest of the other
+    slots in place, so collectors that share this module's memory (or receive its parameters with
+    the policy's weights) see the new snapshot.
     """
 
-    def __init__(self, actor: TensorDictModuleBase, slots: int) -> None:
+    def __init__(self, actor: TensorDictModuleBase, slots: int, fixed: int = 0) -> None:
         super().__init__()
         if slots < 1:
             raise ValueError(f"an adversary pool needs >= 1 slot, got {slots}")
+        if not 0 <= fixed <= slots:
+            raise ValueError(f"an adversary pool of {slots} slots holds 0..{slots} fixed ones, got {fixed}")
+        self.fixed = fixed
         self.snapshots = torch.nn.ModuleList(copy.deepcopy(actor) for _ in range(slots))
         for parameter in self.snapshots.parameters():
             parameter.requires_grad_(False)
-        # Snapshots taken so far: the next one goes to slot taken % slots (the oldest).
+        # Snapshots taken so far: the next one goes to rotating slot taken % (slots - fixed), the oldest.
         self.register_buffer("taken", torch.zeros((), dtype=torch.int64))
         self.in_keys = sorted({*actor.in_keys, OPPONENT, (ADV, "action")}, key=str)
         self.out_keys = [(ADV, "action")]
@@ -55,9 +60,12 @@ class AdversaryPool(TensorDictModuleBase):
         return len(self.snapshots)
 
     @torch.no_grad()
-    def snapshot(self, actor: TensorDictModuleBase) -> int:
-        """Copies ``actor``'s weights into the oldest slot; returns that slot's index."""
-        slot = int(self.taken) % self.slots
+    def snapshot(self, actor: TensorDictModuleBase) -> int | None:
+        """Copies ``actor``'s weights into the oldest rotating slot; returns its index (None when
+        every slot is fixed: nothing is copied)."""
+        if self.fixed == self.slots:
+            return None
+        slot = self.fixed + int(self.taken) % (self.slots - self.fixed)
         self.snapshots[slot].load_state_dict(actor.state_dict())
         self.taken += 1
         return slot

@@ -185,6 +185,57 @@ def test_a_pooled_run_snapshots_every_k_iterations_checkpoints_the_pool_and_expo
         assert torch.equal(again[key], value)
 
 
+def test_a_league_holds_its_slots_for_the_whole_run_and_snapshots_rotate_over_the_rest(tmp_path):
+    # Two other runs' adversaries (distinct weights) in slots 0-1; slot 2 rotates the run's own.
+    donors = []
+    for i in range(2):
+        donor = Trainer(tiny_config("eval_episodes=0", "iterations=1", f"seed={10 + i}"), tmp_path / f"d{i}")
+        donors.append(donor.export_policy(tmp_path / f"donor{i}.pt"))
+    league = f"pool.league=[{donors[0]},{donors[1]}]"
+    overrides = ("env.opponents.pool_fraction=0.5", "env.opponents.pool_slots=3", "pool.every=1")
+    trainer = Trainer(tiny_config(*overrides, league, "eval_episodes=0", "iterations=2"), tmp_path / "run")
+    pool = trainer.modules["adversary_pool"]
+    wanted = [load_checkpoint(d)["modules"]["adversary_actor"] for d in donors]
+    assert pool.fixed == 2
+    trainer.run()
+    for slot in (0, 1):
+        state = pool.snapshots[slot].state_dict()
+        assert all(torch.equal(state[k], v) for k, v in wanted[slot].items())
+    assert any(not torch.equal(wanted[0][k], wanted[1][k]) for k in wanted[0])  # two distinct sets
+    actor = trainer.modules["adversary_actor"].state_dict()
+    newest = pool.snapshots[2].state_dict()
+    assert int(pool.taken) == 2 and all(torch.equal(newest[k], v) for k, v in actor.items())
+
+
+def test_a_pool_of_league_slots_only_takes_no_snapshot():
+    env, _ = _pool_td([0])
+    actor = make_adversary_actor(env.full_observation_spec, env.full_action_spec)
+    pool = AdversaryPool(actor, slots=2, fixed=2)
+    before = [p.clone() for p in pool.parameters()]
+    with torch.no_grad():
+        for p in actor.parameters():
+            p.add_(1.0)
+    assert pool.snapshot(actor) is None
+    assert all(torch.equal(a, b) for a, b in zip(before, pool.parameters()))
+    with pytest.raises(ValueError, match="fixed"):
+        AdversaryPool(actor, slots=2, fixed=3)
+
+
+def test_a_league_file_without_fitting_adversaries_is_refused_naming_the_entry(tmp_path):
+    from navrl.training.checkpoint import CheckpointError
+
+    overrides = ("env.opponents.pool_fraction=0.5", "env.opponents.pool_slots=2")
+    with pytest.raises(CheckpointError, match=r"pool\.league\[0\] 'drlmaca' holds no adversary actor"):
+        Trainer(tiny_config(*overrides, "pool.league=[drlmaca]"), tmp_path / "a")
+    with pytest.raises(CheckpointError, match="no shipped policy 'navrl_nope'"):
+        Trainer(tiny_config(*overrides, "pool.league=[navrl_nope]"), tmp_path / "b")
+    wide = Trainer(
+        tiny_config("eval_episodes=0", "iterations=1", "model.adversary_hidden=16"), tmp_path / "w"
+    ).export_policy(tmp_path / "wide.pt")
+    with pytest.raises(CheckpointError, match=r"pool\.league\[0\].*does not match"):
+        Trainer(tiny_config(*overrides, f"pool.league=[{wide}]"), tmp_path / "c")
+
+
 def test_pooled_training_rows_are_played_by_the_pool(tmp_path):
     trainer = Trainer(tiny_config(*POOLED, "env.opponents.pool_fraction=1.0"), tmp_path)
     pool = trainer.modules["adversary_pool"]
@@ -224,6 +275,9 @@ def test_cached_robust_cells_keep_their_keys_while_no_row_is_pooled():
         (["pool.every=0"], "pool.every"),
         (["env.opponents.pool_fraction=0.2", "algo.train_adversaries=false"], "env.opponents.pool_fraction"),
         (["env.opponents.pool_fraction=0.2", "scenario=swap6"], "env.opponents.pool_fraction"),
+        (["pool.league=[navrl_robust]"], "pool.league"),
+        (["env.opponents.pool_fraction=0.2", "env.opponents.pool_slots=1", "pool.league=[a,b]"], "league"),
+        (["env.opponents.pool_fraction=0.2", "pool.league=[' ']"], "pool.league"),
     ],
 )
 def test_bad_pool_settings_fail_at_start_up_naming_the_key(overrides, key):
