@@ -1,0 +1,8 @@
+- experiment=robust_long
+- seed=0
+- init_from=navrl_robust_long
+- schedule=constant
+- iterations=100
+- env.opponents.pool_fraction=0.4
+- env.opponents.pool_slots=28
+- pool.league=[docs/results/robust/policies/robust_adaptive_seed0.pt,docs/results/robust/policies/robust_adaptive_seed1.pt,docs/results/robust/policies/robust_coll30_seed0.pt,docs/results/robust/policies/robust_const_seed0.pt,docs/results/robust/policies/robust_const_seed1.pt,docs/results/robust/policies/robust_discrete_seed1_selected.pt,docs/results/robust/policies/robust_discrete_seed2_selected.pt,docs/results/robust/policies/robust_freeze_seed0.pt,docs/results/robust/policies/robust_lead2_seed1.pt,docs/results/robust/policies/robust_lin330_seed2.pt,docs/results/robust/policies/robust_linear150_seed0.pt,docs/results/robust/policies/robust_linear_seed0_selected.pt,docs/results/robust/policies/robust_linear_seed1_selected.pt,docs/results/robust/policies/robust_long_seed0_last.pt,docs/results/robust/policies/robust_long_seed1_last.pt,docs/results/robust/policies/robust_pactor_seed1.pt,docs/results/robust/policies/robust_pool_seed0_selected.pt,docs/results/robust/policies/robust_progress_seed2.pt,docs/results/robust/policies/robust_scene_seed0_selected.pt,docs/results/robust/policies/robust_seed2.pt,docs/results/robust/policies/robust_teacher_seed0.pt,docs/results/robust/policies/robust_time05_seed1.pt,docs/results/robust/policies/robust_walker_seed2_selected.pt,docs/results/robust/policies/robust_still_seed0.pt]
