@@ -1,0 +1,12 @@
+- experiment=robust_long
+- init_from=navrl_robust_long
+- schedule=constant
+- iterations=100
+- seed=0
+- scenario=crossing
+- env.opponents.scripted_fraction=1.0
+- env.opponents.strategies=[pursuit]
+- env.opponents.speed_scale=[0.6667,0.6667]
+- env.opponents.pool_fraction=0.0
+- env.opponents.tau_rehearsal=0.0
+- algo.train_adversaries=false
