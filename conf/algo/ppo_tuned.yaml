@@ -15,3 +15,5 @@ entropy_coeff: 1.0e-3
 critic_coeff: 0.5
 max_grad_norm: 0.5
 normalize_advantage: true
+# batch: the navigator's advantages standardised together; opponent: per (opponent kind, paradigm) cell
+navigator_advantage_groups: batch

@@ -71,6 +71,9 @@ class ScheduleConfig:
     max_progress: float = 0.05
 
 
+NAVIGATOR_ADVANTAGE_GROUPS = ("batch", "opponent")
+
+
 @dataclass
 class AlgoConfig:
     """PPO constants. Defaults are the authors' (``algo=ppo_paper``)."""
@@ -87,6 +90,11 @@ class AlgoConfig:
     critic_coeff: float = 20.0
     max_grad_norm: float = 0.5
     normalize_advantage: bool = True
+    # How the navigator's advantages are standardised (with normalize_advantage): "batch", over all
+    # its valid samples; "opponent", separately in each (opponent kind, paradigm) cell of the game
+    # rows (learned, each scripted strategy, pooled), so rows it cannot win do not set the scale
+    # for rows it could (per-task normalisation, as in multi-task RL). Adversaries: per paradigm.
+    navigator_advantage_groups: str = "batch"
     train_adversaries: bool = True
     # Adversaries on a slower timescale: their Adam steps use lr x this (1: the navigator's lr).
     adversary_lr_scale: float = 1.0
@@ -402,6 +410,9 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
     ):
         if value < 0:
             fail(f"algo.{key}", value, "[0, inf)")
+    if a.navigator_advantage_groups not in NAVIGATOR_ADVANTAGE_GROUPS:
+        allowed = f"one of {list(NAVIGATOR_ADVANTAGE_GROUPS)}"
+        fail("algo.navigator_advantage_groups", a.navigator_advantage_groups, allowed)
     if not (math.isfinite(a.adversary_lr_scale) and a.adversary_lr_scale > 0):
         fail("algo.adversary_lr_scale", a.adversary_lr_scale, "(0, inf)")
     if not 0 < a.adversary_train_until <= 1:

@@ -16,10 +16,11 @@ from dataclasses import dataclass
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule
-from torch import nn
+from torch import Tensor, nn
 from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
+from navrl.config.schema import PARADIGMS, POOL_CODE_BASE
 from navrl.config.train_schema import AlgoConfig
 from navrl.models.adversary import PerParadigm
 
@@ -243,18 +244,29 @@ class PPOLearner:
         var = target.var() if target.numel() > 1 else target.new_zeros(())
         return float(1 - (target - value).var() / var) if var > 0 else 0.0
 
-    @staticmethod
-    def _normalize(learner: GroupLearner, data: TensorDictBase) -> None:
+    def _normalize(self, learner: GroupLearner, data: TensorDictBase) -> None:
         """Standardises advantages over the valid samples of the batch, separately for each
-        adversary paradigm."""
+        adversary paradigm, and for the navigator in each (opponent kind, paradigm) cell when
+        ``algo.navigator_advantage_groups`` is "opponent" and the rows carry those codes."""
         key = (learner.group, "advantage")
         adv = data.get(key)
         valid = data.get((learner.group, "valid")).expand_as(adv)
-        if learner.paradigms is None:
-            selections = [valid]
-        else:
-            code = data.get(("state", "paradigm")).reshape(*data.shape, *([1] * (adv.ndim - data.ndim)))
+
+        def state_code(name: str) -> Tensor:
+            return data.get(("state", name)).reshape(*data.shape, *([1] * (adv.ndim - data.ndim)))
+
+        if learner.paradigms is not None:
+            code = state_code("paradigm")
             selections = [(code == p).expand_as(adv) & valid for p in learner.paradigms]
+        elif self.cfg.navigator_advantage_groups == "opponent" and all(
+            ("state", k) in data.keys(True) for k in ("opponent", "paradigm")
+        ):
+            # Pooled snapshots (codes POOL_CODE_BASE + slot) are one kind: one past population.
+            kind = state_code("opponent").clamp_max(POOL_CODE_BASE)
+            cell = (kind * len(PARADIGMS) + state_code("paradigm")).expand_as(adv)
+            selections = [(cell == c) & valid for c in torch.unique(cell[valid]).tolist()]
+        else:
+            selections = [valid]
         out = adv.clone()
         for sel in selections:
             if int(sel.sum()) > 1:

@@ -251,6 +251,7 @@ def test_adversaries_stop_learning_after_their_share_of_the_run(tmp_path):
         ("algo.adversary_lr_scale=0", "algo.adversary_lr_scale"),
         ("algo.adversary_train_until=0", "algo.adversary_train_until"),
         ("algo.adversary_train_until=1.5", "algo.adversary_train_until"),
+        ("algo.navigator_advantage_groups=task", "algo.navigator_advantage_groups"),
     ],
 )
 def test_bad_adversary_timescales_name_the_key(override, key):
@@ -258,3 +259,39 @@ def test_bad_adversary_timescales_name_the_key(override, key):
 
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         tiny_config(override)
+
+
+@pytest.mark.parametrize("groups", ["batch", "opponent"])
+def test_navigator_advantages_are_standardised_per_opponent_cell_when_asked(tmp_path, groups):
+    from tensordict import TensorDict
+
+    from navrl.config.schema import POOL_CODE_BASE
+
+    trainer = Trainer(tiny_config(f"algo.navigator_advantage_groups={groups}"), tmp_path)
+    rows, time = 8, 50
+    g = torch.Generator().manual_seed(0)
+    # Rows 0-3 learned adversaries, 4-5 pursuit, 6-7 two pool slots (one kind); paradigms differ.
+    opponent = torch.tensor([0, 0, 0, 0, 1, 1, POOL_CODE_BASE, POOL_CODE_BASE + 1])
+    paradigm = torch.tensor([0, 0, 2, 2, 1, 1, 1, 1])
+    scale = torch.tensor([1.0, 1.0, 10.0, 10.0, 0.1, 0.1, 3.0, 3.0])[:, None]
+    adv = (torch.randn(rows, time, generator=g) * scale + scale)[..., None, None]
+    valid = torch.ones(rows, time, 1, 1, dtype=torch.bool)
+    valid[0, :5] = False  # invalid samples are left out of every cell's statistics
+    data = TensorDict(
+        {
+            ("navigator", "advantage"): adv.clone(),
+            ("navigator", "valid"): valid,
+            ("state", "opponent"): opponent[:, None, None].expand(rows, time, 1).clone(),
+            ("state", "paradigm"): paradigm[:, None].expand(rows, time).clone(),
+        },
+        [rows, time],
+    )
+    trainer.learner._normalize(trainer.learner.learners["navigator"], data)
+    out = data["navigator", "advantage"]
+    cells = [[0, 1], [2, 3], [4, 5], [6, 7]] if groups == "opponent" else [list(range(rows))]
+    for cell in cells:
+        values = out[cell][valid[cell]]
+        assert float(values.mean()) == pytest.approx(0.0, abs=1e-5)
+        assert float(values.std()) == pytest.approx(1.0, abs=1e-4)
+    if groups == "batch":  # one scale for all: the quiet pursuit rows stay quiet
+        assert float(out[[4, 5]].std()) < 0.1
