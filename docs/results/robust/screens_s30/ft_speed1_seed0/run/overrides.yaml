@@ -1,0 +1,6 @@
+- experiment=robust_long
+- seed=0
+- init_from=navrl_robust_long
+- schedule=constant
+- iterations=100
+- env.aggressiveness.max_speed=[0.0,1.0]
