@@ -1,0 +1,6 @@
+- experiment=robust_long
+- seed=0
+- init_from=navrl_robust_long
+- schedule=constant
+- iterations=100
+- algo.navigator_advantage_groups=opponent
