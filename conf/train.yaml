@@ -66,7 +66,11 @@ pool:
 # weight that decays linearly from `weight` to 0 over the first `until` of the iterations. The
 # actor still reads only LIDAR, goal and velocity. null: off.
 teacher:
-  controller: null    # a navrl-eval controller: oracle, oracle_lidar_range, cadrl, orca, ...
+  controller: null    # a navrl-eval controller (oracle, oracle_lidar_range, cadrl, orca, ...) or a policy
+  # Distillation of specialists: the rows whose adversaries are of a kind get that kind's teacher
+  # (the same names as controller), e.g. teacher.routes.pursuit=runs/pursuit/policy.pt; the rows
+  # no route takes get `controller`, or no imitation when it is null.
+  routes: {learned: null, pursuit: null, lead: null, blocker: null, still: null, walker: null, pool: null}
   weight: 1.0
   until: 0.5
 

@@ -8,17 +8,47 @@ import sys
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
+from tensordict.nn import TensorDictModuleBase
 
 from navrl.config import CONF_DIR, to_train_config
 from navrl.config.schema import ConfigError
+from navrl.config.train_schema import TrainConfig
 from navrl.machine import describe_machine
+
+
+def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
+    """The modules of ``teacher.controller`` / ``teacher.routes`` by what they label (``"*"``: every
+    unrouted row): baselines from navrl.baselines, which training does not import, and learned
+    policies (their deterministic command, read through the training env's LIDAR)."""
+    from navrl.baselines import CELL_ONLY, available_controllers, make_controller
+    from navrl.config.schema import fail
+    from navrl.evaluation.controllers import build_controller, check_controller
+    from navrl.training.pretrained import available
+
+    game = train_cfg.game()
+    baselines = [c for c in available_controllers() if c not in CELL_ONLY]
+    teachers = {}
+    for route, name in train_cfg.teacher.names().items():
+        key = "teacher.controller" if route == "*" else f"teacher.routes.{route}"
+        if name in baselines:
+            teachers[route] = make_controller(name, game)
+            continue
+        if name in available_controllers():  # evaluation-only (reads what a trainer does not collect)
+            fail(key, name, f"one of {baselines}, a shipped policy, a path/to/policy.pt or null")
+        allowed = f"one of {baselines}, a shipped policy ({available()}), a path/to/policy.pt or null"
+        if not (name.endswith(".pt") or name in available()):
+            fail(key, name, allowed)
+        try:  # a policy: it must have a navigator actor that reads this env's LIDAR
+            check_controller(name, game.env)
+        except ConfigError as err:
+            fail(key, name, f"{allowed}: {err}")
+        teachers[route] = build_controller(name, game)
+    return teachers
 
 
 @hydra.main(config_path=str(CONF_DIR), config_name="train", version_base=None)
 def main(cfg: DictConfig) -> float:
     """Builds the trainer from the composed config, trains, prints a summary; returns success."""
-    from navrl.baselines import CELL_ONLY, available_controllers, make_controller
-    from navrl.config.schema import fail
     from navrl.sim.layouts import LayoutError
     from navrl.training import Trainer
     from navrl.training.checkpoint import CheckpointError
@@ -27,13 +57,7 @@ def main(cfg: DictConfig) -> float:
     run_dir = HydraConfig.get().runtime.output_dir
     try:
         train_cfg = to_train_config(cfg)
-        name = train_cfg.teacher.controller
-        # The teacher comes from the baselines layer, which training does not import.
-        teachers = [c for c in available_controllers() if c not in CELL_ONLY]
-        if name is not None and name not in teachers:
-            fail("teacher.controller", name, f"one of {teachers} or null")
-        teacher = make_controller(name, train_cfg.game()) if name is not None else None
-        summary = Trainer(train_cfg, run_dir, teacher=teacher).run()
+        summary = Trainer(train_cfg, run_dir, teacher=build_teachers(train_cfg)).run()
     except (ConfigError, CheckpointError, LayoutError) as err:
         print(f"navrl-train: {err}", file=sys.stderr)
         sys.exit(2)

@@ -179,6 +179,24 @@ POOL_CODE_BASE = 1 + len(SCRIPTED_STRATEGIES)
 MAX_POOL_SLOTS = 64
 
 
+# What drives a training row's adversaries, by ("state", "opponent") code: 0 learned, then the
+# scripted strategies, then every pool slot as one kind.
+OPPONENT_KINDS = ("learned", *SCRIPTED_STRATEGIES, "pool")
+
+
+def opponent_kind_code(kind: str) -> int:
+    """The ``("state", "opponent")`` code of an opponent kind, pooled slots clamped to one code
+    (compare with ``code.clamp_max(POOL_CODE_BASE)``)."""
+    return OPPONENT_KINDS.index(kind)
+
+
+def opponent_kinds_drawn(cfg: OpponentConfig) -> list[str]:
+    """The opponent kinds that training rows under ``cfg`` can draw."""
+    kinds = ["learned"] if cfg.scripted_fraction + cfg.pool_fraction < 1 else []
+    kinds += list(cfg.strategies) if cfg.scripted_fraction > 0 else []
+    return kinds + (["pool"] if cfg.pool_fraction > 0 else [])
+
+
 def opponent_codes(cfg: OpponentConfig) -> int:
     """How many ``("state", "opponent")`` codes rows under ``cfg`` can carry (learned, scripted, and
     the pool's slots when ``pool_fraction`` > 0)."""

@@ -9,6 +9,7 @@ import torch
 
 from navrl.config.model_schema import ModelConfig, validate_model
 from navrl.config.schema import (
+    OPPONENT_KINDS,
     SCRIPTED_STRATEGIES,
     ConfigError,
     EnvConfig,
@@ -18,6 +19,7 @@ from navrl.config.schema import (
     is_int,
     is_validated,
     mark_validated,
+    opponent_kinds_drawn,
     validate,
     validated_once,
 )
@@ -202,20 +204,34 @@ class PoolConfig:
 
 @dataclass
 class TeacherConfig:
-    """Imitation of a teacher controller on the navigator's own rows (DAgger-style: the teacher
-    labels the states the learner visits). Each iteration the teacher, e.g. the privileged
-    ``oracle`` planner, reads the collected rows' ``("state", ...)`` keys and writes the command it
+    """Imitation of teacher controllers on the navigator's own rows (DAgger-style: a teacher labels
+    the states the learner visits). Each iteration the teachers, e.g. the privileged ``oracle``
+    planner or specialist LIDAR policies, read the collected rows' keys and write the command they
     would have given; the navigator actor's deterministic command (the one navrl-eval runs) is
     pulled towards it by a squared error, added to PPO's loss with a weight that decays linearly
-    to 0. The actor still sees only LIDAR, goal and velocity: the teacher is never deployed."""
+    to 0. The actor still sees only LIDAR, goal and velocity: no teacher is ever deployed.
 
-    # A navrl-eval controller name (oracle, oracle_lidar_range, cadrl, orca, ...); null: off.
+    ``routes`` distils specialists: the rows whose adversaries are of a listed kind (``learned``,
+    a scripted strategy, ``pool``) are labelled by that kind's teacher; the other rows by
+    ``controller``, or not at all when it is null."""
+
+    # A navrl-eval controller name (oracle, oracle_lidar_range, cadrl, orca, ...), a shipped policy
+    # or a path/to/policy.pt (its deterministic command); null: off (for the rows no route takes).
     controller: str | None = None
+    # Opponent kind -> teacher (the same names as ``controller``; null: no route), e.g.
+    # {pursuit: specialist.pt}.
+    routes: dict[str, str | None] = field(default_factory=dict)
     # Of the imitation loss (mean squared command error, each command dim scaled by its range)
     # at iteration 0, against PPO's loss of weight 1.
     weight: float = 1.0
     # Fraction of the iterations over which the weight decays to 0 (1: to the last iteration).
     until: float = 0.5
+
+    def names(self) -> dict[str, str]:
+        """Every teacher by what it labels: ``"*"`` for ``controller`` (all unrouted rows), else the
+        opponent kind of ``routes``."""
+        routed = {kind: name for kind, name in self.routes.items() if name is not None}
+        return ({"*": self.controller} if self.controller is not None else {}) | routed
 
 
 @dataclass
@@ -441,20 +457,32 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
 
 
 def validate_teacher(cfg: TrainConfig) -> None:
-    """Checks ``teacher.*`` (the controller's name is checked where it is built, by navrl-train)."""
+    """Checks ``teacher.*`` (the controllers' names are checked where they are built, by
+    navrl-train); each route's kind must be one the training rows draw."""
     t = cfg.teacher
     if not (math.isfinite(t.weight) and t.weight >= 0):
         fail("teacher.weight", t.weight, "[0, inf) (0: off)")
     if not 0 < t.until <= 1:
         fail("teacher.until", t.until, "(0, 1] (a fraction of the iterations)")
-    if t.controller is None:
+    if t.controller is not None and (not isinstance(t.controller, str) or not t.controller.strip()):
+        fail("teacher.controller", t.controller, "a controller name (oracle, cadrl, ...), a policy or null")
+    drawn = opponent_kinds_drawn(cfg.env.opponents)
+    for kind, name in t.routes.items():
+        if kind not in OPPONENT_KINDS:
+            fail("teacher.routes", kind, f"opponent kinds among {list(OPPONENT_KINDS)}")
+        if name is None:
+            continue
+        if kind not in drawn:
+            fail(f"teacher.routes.{kind}", name, f"null: routes for the kinds the rows draw ({drawn})")
+        if not isinstance(name, str) or not name.strip():
+            fail(f"teacher.routes.{kind}", name, "a controller name, a shipped policy or a policy .pt")
+    if not t.names():
         return
-    if not isinstance(t.controller, str) or not t.controller:
-        fail("teacher.controller", t.controller, "a controller name (oracle, cadrl, orca, ...) or null")
+    key = "teacher.controller" if t.controller is not None else "teacher.routes"
     if not (cfg.scenario.layout == "adversarial" and cfg.scenario.n_adversaries > 0):
         fail(
-            "teacher.controller",
-            t.controller,
+            key,
+            t.controller if t.controller is not None else {k: v for k, v in t.names().items() if k != "*"},
             "null unless the scenario has adversaries (the teachers command the game's protagonist)",
         )
 

@@ -16,7 +16,7 @@ from omegaconf import OmegaConf
 from tensordict.nn import TensorDictModuleBase, TensorDictSequential
 from tqdm import tqdm
 
-from navrl.config.schema import PARADIGMS, fail
+from navrl.config.schema import PARADIGMS, POOL_CODE_BASE, fail, opponent_kind_code
 from navrl.config.train_schema import TrainConfig, resolve_device, validate_train
 from navrl.curriculum import PathClock, Schedule
 from navrl.game import NavigationGame
@@ -37,7 +37,7 @@ from navrl.training.loggers import make_logger
 from navrl.training.metrics import batch_metrics
 from navrl.training.plots import plot_training_curves
 from navrl.training.pool import AdversaryPool
-from navrl.training.ppo import TEACHER_KEY, PPOLearner, UpdateAbandoned
+from navrl.training.ppo import TEACHER_KEY, TEACHER_MASK_KEY, PPOLearner, UpdateAbandoned
 from navrl.training.signals import StopRequest
 from navrl.training.validation import Validator, placed_scene
 
@@ -59,7 +59,9 @@ class Trainer:
 
     ``teacher``: the controller named by ``cfg.teacher.controller`` (any TensorDictModule writing
     ``("navigator", "action")`` from the collected keys, built by the caller: navrl-train builds it
-    from navrl.baselines). It labels every collected batch for the navigator's imitation term.
+    from navrl.baselines or a policy file), or a mapping with one such module per name of
+    ``cfg.teacher.names()`` (``"*"`` for ``controller``, an opponent kind per route). They label
+    each collected batch for the navigator's imitation term.
     """
 
     def __init__(
@@ -67,7 +69,7 @@ class Trainer:
         cfg: TrainConfig,
         run_dir: str | Path = ".",
         frozen_navigator: TensorDictModuleBase | None = None,
-        teacher: TensorDictModuleBase | None = None,
+        teacher: TensorDictModuleBase | dict[str, TensorDictModuleBase] | None = None,
     ) -> None:
         self.cfg = validate_train(cfg)
         self.run_dir = Path(run_dir)
@@ -77,19 +79,24 @@ class Trainer:
         torch.manual_seed(cfg.seed)
         self.generator = torch.Generator().manual_seed(cfg.seed)
         self.device = torch.device(resolve_device(cfg.train_device))
-        if (teacher is None) != (cfg.teacher.controller is None):
+        teachers = {"*": teacher} if isinstance(teacher, TensorDictModuleBase) else dict(teacher or {})
+        names = cfg.teacher.names()
+        if set(teachers) != set(names):
+            routed = {k: v for k, v in names.items() if k != "*"}
+            key = "teacher.routes" if routed or any(k != "*" for k in teachers) else "teacher.controller"
             fail(
-                "teacher.controller",
-                cfg.teacher.controller,
-                "a name exactly when the Trainer is given the teacher module (navrl-train builds it)",
+                key,
+                cfg.teacher.controller if key == "teacher.controller" else routed,
+                "a name exactly when the Trainer is given that teacher module (navrl-train builds them)",
             )
-        self.teacher = teacher.to(self.device) if teacher is not None else None
+        # "*" first: the routed teachers then overwrite their rows' labels.
+        self.teachers = {k: teachers[k].to(self.device) for k in sorted(teachers, key=lambda k: k != "*")}
         game = cfg.game()
         probe = NavigationGame(dataclasses.replace(game, num_envs=1), device=self.device)
         obs, act = probe.full_observation_spec, probe.full_action_spec
         self.adversarial = probe.n_adversaries > 0
         self.frozen = frozen_navigator is not None
-        if self.frozen and self.teacher is not None:
+        if self.frozen and self.teachers:
             fail("teacher.controller", cfg.teacher.controller, "null with a frozen navigator")
         if self.frozen and not (self.adversarial and cfg.algo.train_adversaries):
             raise ValueError(
@@ -262,7 +269,7 @@ class Trainer:
         stats |= self.learner.compute_advantages(data, scene)
         advantaged = time.perf_counter()
         self.learner.teacher_weight = self.teacher_weight()
-        if self.teacher is not None and self.learner.teacher_weight > 0:
+        if self.teachers and self.learner.teacher_weight > 0:
             self._label_with_teacher(data)
             stats["teacher_weight"] = self.learner.teacher_weight
         labelled = time.perf_counter()
@@ -318,17 +325,37 @@ class Trainer:
         """The imitation term's weight this iteration: ``teacher.weight`` decaying linearly to 0 at
         ``teacher.until`` of the iterations (0 without a teacher)."""
         t = self.cfg.teacher
-        if self.teacher is None:
+        if not self.teachers:
             return 0.0
         return t.weight * max(0.0, 1.0 - self.iteration / (t.until * self.cfg.iterations))
 
     @torch.no_grad()
     def _label_with_teacher(self, data) -> None:
-        """Writes the teacher's command for every sample of ``data`` ``[rows, time]`` at
-        ``TEACHER_KEY``, from the keys it reads (the collected state, not a new rollout)."""
+        """Writes the teachers' commands for the samples of ``data`` ``[rows, time]`` at
+        ``TEACHER_KEY`` and which samples they labelled at ``TEACHER_MASK_KEY``, from the keys each
+        reads (the collected state, not a new rollout); a routed teacher labels the samples whose
+        ``("state", "opponent")`` kind it is routed to."""
         flat = data.reshape(-1)
-        commands = self.teacher(flat.select(*self.teacher.in_keys)).get(("navigator", "action"))
+        action = flat.get(("navigator", "action"))
+        commands = torch.zeros_like(action)
+        labelled = torch.zeros(flat.shape, dtype=torch.bool, device=action.device)
+        kind = flat.get(("state", "opponent"), None)
+        kind = kind.reshape(flat.shape).clamp_max(POOL_CODE_BASE) if kind is not None else None
+        for route, teacher in self.teachers.items():
+            if route == "*":
+                rows = torch.ones_like(labelled)
+            elif kind is None:  # no opponent codes: every row's adversaries are the learned ones
+                rows = torch.full_like(labelled, route == "learned")
+            else:
+                rows = kind == opponent_kind_code(route)
+            if not bool(rows.any()):
+                continue
+            part = flat[rows].select(*teacher.in_keys)
+            commands[rows] = teacher(part).get(("navigator", "action")).to(commands.dtype)
+            labelled |= rows
         data.set(TEACHER_KEY, commands.reshape(data.get(("navigator", "action")).shape))
+        shape = data.get(("navigator", "action")).shape  # [rows, time, K, 2]
+        data.set(TEACHER_MASK_KEY, labelled.reshape(*data.shape, 1, 1).expand(*shape[:-1], 1).clone())
 
     def _learning_state(self) -> dict[str, Any]:
         """What an update changes, in the checkpoint's format: module weights, optimiser states and

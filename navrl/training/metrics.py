@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 from tensordict import TensorDictBase
 
-from navrl.config.schema import PARADIGMS, POOL_CODE_BASE, SCRIPTED_STRATEGIES
+from navrl.config.schema import OPPONENT_KINDS, PARADIGMS, POOL_CODE_BASE
 
 
 def batch_metrics(data: TensorDictBase) -> dict[str, float]:
@@ -48,7 +48,7 @@ def batch_metrics(data: TensorDictBase) -> dict[str, float]:
     opponent = nxt.get(("state", "opponent"), None)
     if paradigm is not None and opponent is not None:
         code_of = opponent.squeeze(-1).clamp_max(POOL_CODE_BASE)  # every pooled slot counts as "pool"
-        for code, name in enumerate(("learned", *SCRIPTED_STRATEGIES, "pool")):
+        for code, name in enumerate(OPPONENT_KINDS):
             sel = ended & (code_of == code)
             m = float(sel.sum())
             if m:

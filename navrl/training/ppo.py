@@ -26,6 +26,8 @@ from navrl.models.adversary import PerParadigm
 
 # The command a teacher controller gave on each collected navigator sample (TrainConfig.teacher).
 TEACHER_KEY = ("navigator", "teacher_action")
+# Which collected samples [rows, time, K, 1] a teacher labelled (a routed one labels some rows only).
+TEACHER_MASK_KEY = ("navigator", "teacher_labelled")
 
 
 def group_keys(group: str) -> dict[str, tuple[str, str]]:
@@ -399,13 +401,17 @@ class PPOLearner:
     @staticmethod
     def imitation_loss(actor: nn.Module, batch: TensorDictBase) -> torch.Tensor:
         """Mean squared error between the actor's deterministic command (its squashed mean, what
-        navrl-eval runs) and ``TEACHER_KEY`` over the valid samples of ``batch``, each command dim
-        scaled by its range (so 1 is an error of the whole box); a scalar."""
+        navrl-eval runs) and ``TEACHER_KEY`` over the valid samples of ``batch`` that a teacher
+        labelled (``TEACHER_MASK_KEY``, when present), each command dim scaled by its range
+        (so 1 is an error of the whole box); a scalar."""
         dist = actor.get_dist(batch)
         command = dist.deterministic_sample  # [*B, K, 2]
         target = batch.get(TEACHER_KEY)
         error = ((command - target) / (dist.high - dist.low)).pow(2).mean(-1, keepdim=True)
         valid = batch.get(("navigator", "valid"), None)
+        labelled = batch.get(TEACHER_MASK_KEY, None)
+        if labelled is not None:
+            valid = labelled if valid is None else valid & labelled
         if valid is None:
             return error.mean()
         valid = valid.expand_as(error)

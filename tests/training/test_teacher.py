@@ -14,7 +14,7 @@ from tensordict.nn import TensorDictModuleBase
 from navrl.baselines import make_controller
 from navrl.config.schema import ConfigError
 from navrl.training import Trainer
-from navrl.training.ppo import TEACHER_KEY, PPOLearner
+from navrl.training.ppo import TEACHER_KEY, TEACHER_MASK_KEY, PPOLearner
 from tests.training.conftest import TINY, tiny_config
 
 # v, omega: near the corner of the navigator's command box, far from an untrained actor's centre.
@@ -152,3 +152,113 @@ def test_cli_refuses_an_unknown_teacher_in_one_line(tmp_path, name):
     assert lines[-1].startswith(f"navrl-train: invalid config value teacher.controller='{name}'"), out.stderr
     assert "oracle" in lines[-1] and "clairvoyant" not in lines[-1].split("allowed", 1)[-1]
     assert "Traceback" not in out.stderr
+
+
+class FixedTeacher(ConstantTeacher):
+    """Commands ``command`` for the protagonist of every row it is given."""
+
+    def __init__(self, command: tuple[float, float]) -> None:
+        super().__init__()
+        self.command = command
+
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        pose = td.get(("state", "pose"))
+        td.set(("navigator", "action"), pose.new_tensor(self.command).expand(*pose.shape[:-2], 1, 2))
+        return td
+
+
+ROUTED = ["env.opponents.scripted_fraction=0.5", "env.opponents.strategies=[pursuit]", "teacher.weight=1"]
+
+
+def _labelled_batch(trainer: Trainer) -> TensorDictBase:
+    collector = trainer._collector(1)
+    try:
+        data = next(iter(collector))
+    finally:
+        collector.shutdown()
+    trainer._label_with_teacher(data)
+    return data
+
+
+def test_a_routed_teacher_labels_only_the_rows_of_its_opponent_kind(tmp_path):
+    cfg = tiny_config(*ROUTED, "teacher.routes.pursuit=fixed")
+    trainer = Trainer(cfg, tmp_path, teacher={"pursuit": FixedTeacher(TARGET)})
+    data = _labelled_batch(trainer)
+    pursued = data.get(("state", "opponent")).reshape(data.shape) == 1  # code 1: scripted pursuit
+    assert pursued.any() and (~pursued).any()  # both kinds in the batch, or the test proves nothing
+    assert torch.equal(data.get(TEACHER_MASK_KEY)[..., 0, 0], pursued)
+    labels = data.get(TEACHER_KEY)
+    assert torch.allclose(labels[pursued], torch.tensor(TARGET).expand_as(labels[pursued]))
+    # The learned adversaries' rows carry no label, and the loss does not read them.
+    actor = trainer.modules["navigator_actor"]
+    flat = data.reshape(-1)
+    before = float(PPOLearner.imitation_loss(actor, flat))
+    flat.get(TEACHER_KEY)[~pursued.reshape(-1)] += 100.0
+    assert float(PPOLearner.imitation_loss(actor, flat)) == pytest.approx(before, rel=1e-6)
+
+
+def test_the_default_teacher_labels_the_rows_no_route_takes(tmp_path):
+    cfg = tiny_config(*ROUTED, "teacher.controller=fixed", "teacher.routes.pursuit=fixed")
+    other = (0.1, -0.5)
+    trainer = Trainer(cfg, tmp_path, teacher={"*": FixedTeacher(other), "pursuit": FixedTeacher(TARGET)})
+    data = _labelled_batch(trainer)
+    pursued = data.get(("state", "opponent")).reshape(data.shape) == 1
+    labels = data.get(TEACHER_KEY)
+    assert data.get(TEACHER_MASK_KEY).all()
+    assert torch.allclose(labels[pursued], torch.tensor(TARGET).expand_as(labels[pursued]))
+    assert torch.allclose(labels[~pursued], torch.tensor(other).expand_as(labels[~pursued]))
+
+
+def test_routed_distillation_moves_only_the_routed_rows_commands(tmp_path):
+    cfg = tiny_config(*LEARN, *ROUTED, "teacher.weight=20", "teacher.routes.pursuit=fixed")
+    trainer = Trainer(cfg, tmp_path, teacher={"pursuit": FixedTeacher(TARGET)})
+    trainer.run()
+    losses = [row["navigator/loss_imitation"] for row in trainer.history]
+    assert losses[-1] < losses[0], losses
+
+
+@pytest.mark.parametrize(
+    ("overrides", "key"),
+    [
+        (["+teacher.routes.xray=oracle"], r"teacher\.routes="),  # not an opponent kind
+        (["teacher.routes.pursuit=oracle"], r"teacher\.routes\.pursuit"),  # no scripted rows drawn
+        ([*ROUTED, "teacher.routes.pool=oracle"], r"teacher\.routes\.pool"),  # no pool rows drawn
+        ([*ROUTED, "teacher.routes.pursuit=' '"], r"teacher\.routes\.pursuit"),
+        (["experiment=drlmaca", "teacher.routes.learned=oracle"], r"teacher\.routes"),
+    ],
+)
+def test_invalid_routes_name_their_key(overrides, key):
+    with pytest.raises(ConfigError, match=key):
+        tiny_config(*overrides)
+
+
+def test_routes_need_their_modules(tmp_path):
+    cfg = tiny_config(*ROUTED, "teacher.routes.pursuit=oracle")
+    with pytest.raises(ConfigError, match=r"teacher\.routes"):
+        Trainer(cfg, tmp_path)
+    with pytest.raises(ConfigError, match=r"teacher\.routes"):
+        Trainer(cfg, tmp_path, teacher=FixedTeacher(TARGET))  # a module for "*", none for pursuit
+
+
+def test_a_learned_policy_teaches_its_deterministic_command(tmp_path):
+    from navrl.cli.train import build_teachers
+    from navrl.evaluation.controllers import build_controller
+
+    cfg = tiny_config(*ROUTED, "teacher.routes.pursuit=navrl_robust")
+    teachers = build_teachers(cfg)
+    assert set(teachers) == {"pursuit"}
+    trainer = Trainer(cfg, tmp_path, teacher=teachers)
+    data = _labelled_batch(trainer)
+    rows = data[data.get(TEACHER_MASK_KEY)[..., 0, 0]]
+    expected = build_controller("navrl_robust", cfg.game())(rows.select(*teachers["pursuit"].in_keys))
+    assert torch.allclose(rows.get(TEACHER_KEY), expected.get(("navigator", "action")), atol=1e-5)
+
+
+def test_a_policy_teacher_with_another_lidar_is_refused_naming_the_route():
+    from navrl.cli.train import build_teachers
+
+    cfg = tiny_config(*ROUTED, "env.lidar.n_beams=90", "teacher.routes.pursuit=navrl_robust")
+    with pytest.raises(ConfigError, match=r"teacher\.routes\.pursuit.*n_beams"):
+        build_teachers(cfg)
+    with pytest.raises(ConfigError, match=r"teacher\.routes\.pursuit='nope\.pt'"):
+        build_teachers(tiny_config(*ROUTED, "teacher.routes.pursuit=nope.pt"))
