@@ -1,0 +1,5 @@
+- experiment=robust
+- seed=2
+- schedule=sigmoid
+- model.lidar_fc=512
+- model.hidden=256
