@@ -1,0 +1,13 @@
+- experiment=robust_long
+- seed=0
+- init_from=navrl_robust_long
+- schedule=constant
+- iterations=100
+- teacher.routes.pursuit=/work/runs/s31/spec_pursuit/spec_last.pt
+- teacher.routes.lead=/work/runs/s31/spec_lead/spec_last.pt
+- teacher.routes.blocker=/work/runs/s31/spec_blocker/spec_last.pt
+- teacher.routes.learned=navrl_robust_long
+- teacher.routes.pool=navrl_robust_long
+- teacher.routes.walker=navrl_robust_long
+- teacher.weight=10.0
+- teacher.until=1.0
