@@ -1,0 +1,4 @@
+- experiment=robust
+- seed=0
+- schedule=sigmoid
+- env.lidar.n_frames=6
