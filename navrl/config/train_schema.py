@@ -220,7 +220,7 @@ class TeacherConfig:
     controller: str | None = None
     # Opponent kind -> teacher (the same names as ``controller``; null: no route), e.g.
     # {pursuit: specialist.pt}.
-    routes: dict[str, str | None] = field(default_factory=dict)
+    routes: dict[str, str | None] = field(default_factory=lambda: dict.fromkeys(OPPONENT_KINDS))
     # Of the imitation loss (mean squared command error, each command dim scaled by its range)
     # at iteration 0, against PPO's loss of weight 1.
     weight: float = 1.0
