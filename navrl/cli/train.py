@@ -27,6 +27,7 @@ def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
 
     game = train_cfg.game()
     baselines = [c for c in available_controllers() if c not in CELL_ONLY]
+    shipped = available()
     teachers = {}
     for route, name in train_cfg.teacher.names().items():
         key = "teacher.controller" if route == "*" else f"teacher.routes.{route}"
@@ -35,8 +36,8 @@ def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
             continue
         if name in available_controllers():  # evaluation-only (reads what a trainer does not collect)
             fail(key, name, f"one of {baselines}, a shipped policy, a path/to/policy.pt or null")
-        allowed = f"one of {baselines}, a shipped policy ({available()}), a path/to/policy.pt or null"
-        if not (name.endswith(".pt") or name in available()):
+        allowed = f"one of {baselines}, a shipped policy ({shipped}), a path/to/policy.pt or null"
+        if not (name.endswith(".pt") or name in shipped):
             fail(key, name, allowed)
         try:  # a policy: it must have a navigator actor that reads this env's LIDAR
             check_controller(name, game.env)

@@ -89,8 +89,7 @@ class Trainer:
                 cfg.teacher.controller if key == "teacher.controller" else routed,
                 "a name exactly when the Trainer is given that teacher module (navrl-train builds them)",
             )
-        # "*" first: the routed teachers then overwrite their rows' labels.
-        self.teachers = {k: teachers[k].to(self.device) for k in sorted(teachers, key=lambda k: k != "*")}
+        self.teachers = {k: t.to(self.device) for k, t in teachers.items()}
         game = cfg.game()
         probe = NavigationGame(dataclasses.replace(game, num_envs=1), device=self.device)
         obs, act = probe.full_observation_spec, probe.full_action_spec
@@ -341,20 +340,21 @@ class Trainer:
         labelled = torch.zeros(flat.shape, dtype=torch.bool, device=action.device)
         kind = flat.get(("state", "opponent"), None)
         kind = kind.reshape(flat.shape).clamp_max(POOL_CODE_BASE) if kind is not None else None
-        for route, teacher in self.teachers.items():
+        # The routes first; the default teacher ("*") then labels only the rows none of them took.
+        for route, teacher in sorted(self.teachers.items(), key=lambda item: item[0] == "*"):
             if route == "*":
-                rows = torch.ones_like(labelled)
+                rows = ~labelled
             elif kind is None:  # no opponent codes: every row's adversaries are the learned ones
                 rows = torch.full_like(labelled, route == "learned")
             else:
                 rows = kind == opponent_kind_code(route)
             if not bool(rows.any()):
                 continue
-            part = flat[rows].select(*teacher.in_keys)
+            part = flat.select(*teacher.in_keys)[rows]
             commands[rows] = teacher(part).get(("navigator", "action")).to(commands.dtype)
             labelled |= rows
-        data.set(TEACHER_KEY, commands.reshape(data.get(("navigator", "action")).shape))
         shape = data.get(("navigator", "action")).shape  # [rows, time, K, 2]
+        data.set(TEACHER_KEY, commands.reshape(shape))
         data.set(TEACHER_MASK_KEY, labelled.reshape(*data.shape, 1, 1).expand(*shape[:-1], 1).clone())
 
     def _learning_state(self) -> dict[str, Any]:

@@ -22,27 +22,33 @@ TARGET = (0.9, 0.8)
 
 
 class ConstantTeacher(TensorDictModuleBase):
-    """Commands TARGET (m/s, rad/s) for the protagonist of every row."""
+    """Commands ``command`` (m/s, rad/s; TARGET by default) for the protagonist of every row."""
 
-    def __init__(self) -> None:
+    def __init__(self, command: tuple[float, float] = TARGET) -> None:
         super().__init__()
+        self.command = command
         self.in_keys = [("state", "pose")]
         self.out_keys = [("navigator", "action")]
 
     def forward(self, td: TensorDictBase) -> TensorDictBase:
         pose = td.get(("state", "pose"))
-        command = pose.new_tensor(TARGET).expand(*pose.shape[:-2], 1, 2)
+        command = pose.new_tensor(self.command).expand(*pose.shape[:-2], 1, 2)
         td.set(("navigator", "action"), command)
         return td
 
 
-def _command_error(trainer: Trainer) -> float:
-    """Mean |deterministic command - TARGET| over a fresh collected batch, per dim scaled by range."""
+def _one_batch(trainer: Trainer) -> TensorDictBase:
+    """One collected batch [rows, time] of the trainer's collector."""
     collector = trainer._collector(1)
     try:
-        data = next(iter(collector))
+        return next(iter(collector))
     finally:
         collector.shutdown()
+
+
+def _command_error(trainer: Trainer) -> float:
+    """Mean |deterministic command - TARGET| over a fresh collected batch, per dim scaled by range."""
+    data = _one_batch(trainer)
     with torch.no_grad():
         dist = trainer.modules["navigator_actor"].get_dist(data.reshape(-1))
     target = torch.tensor(TARGET)
@@ -77,11 +83,7 @@ def test_teacher_pulls_the_deterministic_command_towards_its_own(tmp_path):
 
 def test_imitation_loss_is_the_scaled_squared_error_over_valid_samples(tmp_path):
     trainer = Trainer(tiny_config(), tmp_path)
-    collector = trainer._collector(1)
-    try:
-        data = next(iter(collector)).reshape(-1)[:10]
-    finally:
-        collector.shutdown()
+    data = _one_batch(trainer).reshape(-1)[:10]
     actor = trainer.modules["navigator_actor"]
     dist = actor.get_dist(data)
     command = dist.deterministic_sample.detach()
@@ -154,35 +156,18 @@ def test_cli_refuses_an_unknown_teacher_in_one_line(tmp_path, name):
     assert "Traceback" not in out.stderr
 
 
-class FixedTeacher(ConstantTeacher):
-    """Commands ``command`` for the protagonist of every row it is given."""
-
-    def __init__(self, command: tuple[float, float]) -> None:
-        super().__init__()
-        self.command = command
-
-    def forward(self, td: TensorDictBase) -> TensorDictBase:
-        pose = td.get(("state", "pose"))
-        td.set(("navigator", "action"), pose.new_tensor(self.command).expand(*pose.shape[:-2], 1, 2))
-        return td
-
-
 ROUTED = ["env.opponents.scripted_fraction=0.5", "env.opponents.strategies=[pursuit]", "teacher.weight=1"]
 
 
 def _labelled_batch(trainer: Trainer) -> TensorDictBase:
-    collector = trainer._collector(1)
-    try:
-        data = next(iter(collector))
-    finally:
-        collector.shutdown()
+    data = _one_batch(trainer)
     trainer._label_with_teacher(data)
     return data
 
 
 def test_a_routed_teacher_labels_only_the_rows_of_its_opponent_kind(tmp_path):
     cfg = tiny_config(*ROUTED, "teacher.routes.pursuit=fixed")
-    trainer = Trainer(cfg, tmp_path, teacher={"pursuit": FixedTeacher(TARGET)})
+    trainer = Trainer(cfg, tmp_path, teacher={"pursuit": ConstantTeacher(TARGET)})
     data = _labelled_batch(trainer)
     pursued = data.get(("state", "opponent")).reshape(data.shape) == 1  # code 1: scripted pursuit
     assert pursued.any() and (~pursued).any()  # both kinds in the batch, or the test proves nothing
@@ -200,7 +185,8 @@ def test_a_routed_teacher_labels_only_the_rows_of_its_opponent_kind(tmp_path):
 def test_the_default_teacher_labels_the_rows_no_route_takes(tmp_path):
     cfg = tiny_config(*ROUTED, "teacher.controller=fixed", "teacher.routes.pursuit=fixed")
     other = (0.1, -0.5)
-    trainer = Trainer(cfg, tmp_path, teacher={"*": FixedTeacher(other), "pursuit": FixedTeacher(TARGET)})
+    teachers = {"*": ConstantTeacher(other), "pursuit": ConstantTeacher(TARGET)}
+    trainer = Trainer(cfg, tmp_path, teacher=teachers)
     data = _labelled_batch(trainer)
     pursued = data.get(("state", "opponent")).reshape(data.shape) == 1
     labels = data.get(TEACHER_KEY)
@@ -211,7 +197,7 @@ def test_the_default_teacher_labels_the_rows_no_route_takes(tmp_path):
 
 def test_routed_distillation_moves_only_the_routed_rows_commands(tmp_path):
     cfg = tiny_config(*LEARN, *ROUTED, "teacher.weight=20", "teacher.routes.pursuit=fixed")
-    trainer = Trainer(cfg, tmp_path, teacher={"pursuit": FixedTeacher(TARGET)})
+    trainer = Trainer(cfg, tmp_path, teacher={"pursuit": ConstantTeacher(TARGET)})
     trainer.run()
     losses = [row["navigator/loss_imitation"] for row in trainer.history]
     assert losses[-1] < losses[0], losses
@@ -237,7 +223,7 @@ def test_routes_need_their_modules(tmp_path):
     with pytest.raises(ConfigError, match=r"teacher\.routes"):
         Trainer(cfg, tmp_path)
     with pytest.raises(ConfigError, match=r"teacher\.routes"):
-        Trainer(cfg, tmp_path, teacher=FixedTeacher(TARGET))  # a module for "*", none for pursuit
+        Trainer(cfg, tmp_path, teacher=ConstantTeacher(TARGET))  # a module for "*", none for pursuit
 
 
 def test_a_learned_policy_teaches_its_deterministic_command(tmp_path):
