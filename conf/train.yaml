@@ -73,6 +73,9 @@ teacher:
   routes: {learned: null, pursuit: null, lead: null, blocker: null, still: null, walker: null, pool: null}
   weight: 1.0
   until: 0.5
+  # mix: imitation added to PPO's loss; imitate: the navigator actor learns from the teachers only
+  # (no PPO objective or entropy bonus for it; its critic still learns), pure DAgger.
+  mode: mix
 
 hydra:
   run:

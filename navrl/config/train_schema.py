@@ -202,6 +202,9 @@ class PoolConfig:
     league: list[str] = field(default_factory=list)
 
 
+TEACHER_MODES = ("mix", "imitate")
+
+
 @dataclass
 class TeacherConfig:
     """Imitation of teacher controllers on the navigator's own rows (DAgger-style: a teacher labels
@@ -226,6 +229,10 @@ class TeacherConfig:
     weight: float = 1.0
     # Fraction of the iterations over which the weight decays to 0 (1: to the last iteration).
     until: float = 0.5
+    # "mix": imitation is added to PPO's loss; "imitate": the navigator actor learns from its
+    # teachers only (PPO's clipped objective and entropy bonus dropped for it, its critic still
+    # learns): DAgger on the learner's own rows, e.g. to merge specialists into one policy.
+    mode: str = "mix"
 
     def names(self) -> dict[str, str]:
         """Every teacher by what it labels: ``"*"`` for ``controller`` (all unrouted rows), else the
@@ -464,6 +471,12 @@ def validate_teacher(cfg: TrainConfig) -> None:
         fail("teacher.weight", t.weight, "[0, inf) (0: off)")
     if not 0 < t.until <= 1:
         fail("teacher.until", t.until, "(0, 1] (a fraction of the iterations)")
+    if t.mode not in TEACHER_MODES:
+        fail("teacher.mode", t.mode, f"one of {list(TEACHER_MODES)}")
+    if t.mode == "imitate" and not t.names():
+        fail("teacher.mode", t.mode, "mix unless teacher.controller or a teacher.routes entry is set")
+    if t.mode == "imitate" and t.weight <= 0:
+        fail("teacher.weight", t.weight, "(0, inf) with teacher.mode=imitate (the actor's only loss)")
     if t.controller is not None and (not isinstance(t.controller, str) or not t.controller.strip()):
         fail("teacher.controller", t.controller, "a controller name (oracle, cadrl, ...), a policy or null")
     drawn = opponent_kinds_drawn(cfg.env.opponents)

@@ -159,6 +159,7 @@ class Trainer:
             self.modules.get("navigator_scene_critic"),
             cfg.scene_rows.loss_weight,
         )
+        self.learner.imitation_only = bool(self.teachers) and cfg.teacher.mode == "imitate"
         self._scenes = self._scene_iter = None  # the self-play rows' collector while run() collects
         self.validator = (
             Validator(cfg.validation, dataclasses.replace(game, device=str(self.device)))

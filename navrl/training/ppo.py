@@ -149,6 +149,9 @@ class PPOLearner:
         # Set by the trainer each iteration (TrainConfig.teacher): the weight of the navigator's
         # imitation term on samples that carry TEACHER_KEY; 0: off.
         self.teacher_weight = 0.0
+        # Set by the trainer (TrainConfig.teacher.mode == "imitate"): the navigator actor learns
+        # only from the imitation term (its PPO objective and entropy bonus are dropped).
+        self.imitation_only = False
         if navigator_actor is not None and navigator_critic is not None:
             scene_params = list(scene_critic.parameters()) if scene_critic is not None else []
             nav_params = [*navigator_actor.parameters(), *navigator_critic.parameters(), *scene_params]
@@ -329,7 +332,10 @@ class PPOLearner:
             if part.shape[0] == 0:
                 continue
             out = loss_module(part)
-            loss = out["loss_objective"] + out["loss_critic"] + out.get("loss_entropy", 0.0)
+            if name == "navigator" and self.imitation_only:
+                loss = out["loss_critic"]
+            else:
+                loss = out["loss_objective"] + out["loss_critic"] + out.get("loss_entropy", 0.0)
             loss = loss * weight
             total = loss if total is None else total + loss
             for key in ("loss_objective", "loss_critic", "entropy", "kl_approx", "clip_fraction"):

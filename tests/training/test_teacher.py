@@ -14,6 +14,7 @@ from tensordict.nn import TensorDictModuleBase
 from navrl.baselines import make_controller
 from navrl.config.schema import ConfigError
 from navrl.training import Trainer
+from navrl.training.collectors import flatten_batch
 from navrl.training.ppo import TEACHER_KEY, TEACHER_MASK_KEY, PPOLearner
 from tests.training.conftest import TINY, tiny_config
 
@@ -116,6 +117,8 @@ def test_the_oracle_labels_the_collected_batch(tmp_path):
         ("teacher.weight=inf", "teacher.weight"),
         ("teacher.until=0", "teacher.until"),
         ("teacher.until=1.5", "teacher.until"),
+        ("teacher.mode=both", "teacher.mode"),
+        ("teacher.mode=imitate", "teacher.mode"),  # imitation of no teacher: nothing to learn from
     ],
 )
 def test_invalid_teacher_settings_name_their_key(override, key):
@@ -248,3 +251,45 @@ def test_a_policy_teacher_with_another_lidar_is_refused_naming_the_route():
         build_teachers(cfg)
     with pytest.raises(ConfigError, match=r"teacher\.routes\.pursuit='nope\.pt'"):
         build_teachers(tiny_config(*ROUTED, "teacher.routes.pursuit=nope.pt"))
+
+
+def test_imitate_mode_needs_a_positive_weight():
+    with pytest.raises(ConfigError, match=r"teacher\.weight"):
+        tiny_config("teacher.controller=oracle", "teacher.mode=imitate", "teacher.weight=0")
+
+
+def _max_change(before: list[torch.Tensor], module: torch.nn.Module) -> float:
+    return max(float((p.detach() - b).abs().max()) for b, p in zip(before, module.parameters(), strict=True))
+
+
+@pytest.mark.parametrize("mode", ["imitate", "mix"])
+def test_imitate_mode_trains_the_actor_on_the_teachers_labels_only(tmp_path, mode):
+    trainer = Trainer(
+        tiny_config("teacher.controller=constant", f"teacher.mode={mode}", "algo.lr=3e-3"),
+        tmp_path,
+        teacher=ConstantTeacher(),
+    )
+    actor, critic = trainer.modules["navigator_actor"], trainer.modules["navigator_critic"]
+    data = flatten_batch(_one_batch(trainer))
+    trainer.learner.compute_advantages(data, None)
+    trainer.learner.teacher_weight = 1.0
+    trainer._label_with_teacher(data)
+    labelled = data.get(TEACHER_MASK_KEY).clone()
+    # No sample labelled: in imitate mode nothing pulls the actor (PPO's objective is dropped),
+    # while its critic still learns; in mix mode PPO moves the actor anyway.
+    data.set(TEACHER_MASK_KEY, torch.zeros_like(labelled))
+    actor_before = [p.detach().clone() for p in actor.parameters()]
+    critic_before = [p.detach().clone() for p in critic.parameters()]
+    trainer.learner.update(data)
+    assert _max_change(critic_before, critic) > 0
+    if mode == "mix":
+        assert _max_change(actor_before, actor) > 0
+        return
+    assert _max_change(actor_before, actor) == 0.0
+    # Labelled again: the actor moves, towards the teacher's command.
+    data.set(TEACHER_MASK_KEY, labelled)
+    error_before = float(PPOLearner.imitation_loss(actor, data).detach())
+    for _ in range(3):
+        trainer.learner.update(data)
+    assert _max_change(actor_before, actor) > 0
+    assert float(PPOLearner.imitation_loss(actor, data).detach()) < 0.5 * error_before
