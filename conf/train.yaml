@@ -76,6 +76,12 @@ teacher:
   # mix: imitation added to PPO's loss; imitate: the navigator actor learns from the teachers only
   # (no PPO objective or entropy bonus for it; its critic still learns), pure DAgger.
   mode: mix
+  # Aggregated DAgger: steps > 0 keeps the labelled samples of the last `replay` iterations and
+  # takes `steps` imitation-only minibatches from them after each PPO update (instead of an
+  # imitation term in PPO's minibatches); balance_kinds: each draws every opponent kind equally.
+  steps: 0
+  replay: 20
+  balance_kinds: false
 
 hydra:
   run:

@@ -233,6 +233,13 @@ class TeacherConfig:
     # teachers only (PPO's clipped objective and entropy bonus dropped for it, its critic still
     # learns): DAgger on the learner's own rows, e.g. to merge specialists into one policy.
     mode: str = "mix"
+    # Aggregated DAgger: > 0 keeps the labelled samples of the last ``replay`` iterations and, after
+    # each PPO update, takes ``steps`` imitation-only minibatches (algo.minibatch_size) from them,
+    # instead of an imitation term in PPO's minibatches. 0: off.
+    steps: int = 0
+    replay: int = 20
+    # With steps > 0: each replay minibatch draws every opponent kind present equally often.
+    balance_kinds: bool = False
 
     def names(self) -> dict[str, str]:
         """Every teacher by what it labels: ``"*"`` for ``controller`` (all unrouted rows), else the
@@ -475,6 +482,14 @@ def validate_teacher(cfg: TrainConfig) -> None:
         fail("teacher.mode", t.mode, f"one of {list(TEACHER_MODES)}")
     if t.mode == "imitate" and not t.names():
         fail("teacher.mode", t.mode, "mix unless teacher.controller or a teacher.routes entry is set")
+    if not is_int(t.steps) or t.steps < 0:
+        fail("teacher.steps", t.steps, "an integer >= 0 (imitation minibatches per iteration; 0: off)")
+    if not is_int(t.replay) or t.replay < 1:
+        fail("teacher.replay", t.replay, "an integer >= 1 (iterations of labelled samples kept)")
+    if not isinstance(t.balance_kinds, bool):
+        fail("teacher.balance_kinds", t.balance_kinds, "true or false")
+    if t.steps > 0 and not t.names():
+        fail("teacher.steps", t.steps, "0 unless teacher.controller or a teacher.routes entry is set")
     if t.mode == "imitate" and t.weight <= 0:
         fail("teacher.weight", t.weight, "(0, inf) with teacher.mode=imitate (the actor's only loss)")
     if t.controller is not None and (not isinstance(t.controller, str) or not t.controller.strip()):

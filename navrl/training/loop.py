@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import collections
 import copy
 import dataclasses
 import json
@@ -160,6 +161,10 @@ class Trainer:
             cfg.scene_rows.loss_weight,
         )
         self.learner.imitation_only = bool(self.teachers) and cfg.teacher.mode == "imitate"
+        self.learner.imitation_in_minibatches = cfg.teacher.steps == 0
+        # DAgger's aggregated set (teacher.steps > 0): the labelled samples of recent iterations.
+        # Not checkpointed (it is large): a resumed run refills it.
+        self._replay: collections.deque = collections.deque(maxlen=cfg.teacher.replay)
         self._scenes = self._scene_iter = None  # the self-play rows' collector while run() collects
         self.validator = (
             Validator(cfg.validation, dataclasses.replace(game, device=str(self.device)))
@@ -281,6 +286,12 @@ class Trainer:
         except UpdateAbandoned:
             self._restore_learning_state(before, "the copy taken before the abandoned update")
             return False
+        if cfg.teacher.steps > 0 and self.learner.teacher_weight > 0:
+            self._replay.append(self._labelled_samples(data))
+            replay = torch.cat(list(self._replay)) if len(self._replay) > 1 else self._replay[0]
+            t = cfg.teacher
+            stats |= self.learner.imitate(replay, t.steps, t.balance_kinds, self.generator)
+            stats["teacher_replay_samples"] = float(replay.shape[0])
         done = time.perf_counter()
         self.iteration += 1
         frames = data.numel() + (scene.numel() if scene is not None else 0)
@@ -357,6 +368,19 @@ class Trainer:
         shape = data.get(("navigator", "action")).shape  # [rows, time, K, 2]
         data.set(TEACHER_KEY, commands.reshape(shape))
         data.set(TEACHER_MASK_KEY, labelled.reshape(*data.shape, 1, 1).expand(*shape[:-1], 1).clone())
+
+    def _labelled_samples(self, data) -> Any:
+        """The samples of ``data`` ``[rows, time]`` a teacher labelled (and that are valid), with
+        what the imitation loss reads: the actor's inputs, the labels, the masks and the opponent
+        kind; ``[S]``."""
+        flat = data.reshape(-1)
+        keep = flat.get(TEACHER_MASK_KEY)
+        valid = flat.get(("navigator", "valid"), None)
+        if valid is not None:
+            keep = keep & valid
+        keys = [*self.modules["navigator_actor"].in_keys, TEACHER_KEY, TEACHER_MASK_KEY]
+        keys += [k for k in (("navigator", "valid"), ("state", "opponent")) if k in flat.keys(True)]
+        return flat.select(*keys)[keep.reshape(flat.shape[0], -1).any(-1)]
 
     def _learning_state(self) -> dict[str, Any]:
         """What an update changes, in the checkpoint's format: module weights, optimiser states and

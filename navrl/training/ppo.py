@@ -106,6 +106,19 @@ def _make_learner(
     return GroupLearner(group, actor, critic, loss, gae, optimizer, clip_sets, paradigms)
 
 
+def balanced_indices(
+    groups: list[torch.Tensor], size: int, generator: torch.Generator | None = None
+) -> torch.Tensor:
+    """``size`` sample indices drawn with replacement, (nearly) the same number from each of
+    ``groups`` (index tensors; the remainder from the first ones); ``[size]``."""
+    groups = [g for g in groups if g.numel() > 0]
+    share, extra = divmod(size, len(groups))
+    picks = [
+        g[torch.randint(g.numel(), (share + (i < extra),), generator=generator)] for i, g in enumerate(groups)
+    ]
+    return torch.cat(picks)
+
+
 class NonFiniteUpdateError(RuntimeError):
     """``algo.max_nonfinite_updates`` minibatch steps in a row had a NaN/inf loss or gradient."""
 
@@ -152,6 +165,9 @@ class PPOLearner:
         # Set by the trainer (TrainConfig.teacher.mode == "imitate"): the navigator actor learns
         # only from the imitation term (its PPO objective and entropy bonus are dropped).
         self.imitation_only = False
+        # Set by the trainer (teacher.steps > 0): imitation runs in replay steps (:meth:`imitate`),
+        # not as a term of PPO's minibatches.
+        self.imitation_in_minibatches = True
         if navigator_actor is not None and navigator_critic is not None:
             scene_params = list(scene_critic.parameters()) if scene_critic is not None else []
             nav_params = [*navigator_actor.parameters(), *navigator_critic.parameters(), *scene_params]
@@ -341,7 +357,12 @@ class PPOLearner:
             for key in ("loss_objective", "loss_critic", "entropy", "kl_approx", "clip_fraction"):
                 if key in out.keys():
                     stats[f"{label}/{key}"] = float(out[key].detach().mean())
-            if name == "navigator" and self.teacher_weight > 0 and TEACHER_KEY in part.keys(True):
+            if (
+                name == "navigator"
+                and self.teacher_weight > 0
+                and self.imitation_in_minibatches
+                and TEACHER_KEY in part.keys(True)
+            ):
                 imitation = self.imitation_loss(learner.actor, part)
                 total = total + self.teacher_weight * imitation
                 stats[f"{label}/loss_imitation"] = float(imitation.detach())
@@ -422,6 +443,41 @@ class PPOLearner:
             return error.mean()
         valid = valid.expand_as(error)
         return error[valid].mean() if bool(valid.any()) else error.sum() * 0.0
+
+    def imitate(
+        self,
+        replay: TensorDictBase,
+        steps: int,
+        balance_kinds: bool = False,
+        generator: torch.Generator | None = None,
+    ) -> dict[str, float]:
+        """``steps`` minibatches (``algo.minibatch_size``) of the navigator actor's imitation loss
+        alone, times ``teacher_weight``, on ``replay`` ``[S]`` (labelled samples of past iterations:
+        DAgger's aggregated set), drawn with replacement; with ``balance_kinds`` each minibatch
+        draws every ``("state", "opponent")`` kind present equally often. Returns the mean loss."""
+        learner = self.learners["navigator"]
+        if steps <= 0 or self.teacher_weight <= 0 or replay.shape[0] == 0:
+            return {}
+        size = min(self.cfg.minibatch_size, replay.shape[0])
+        groups = [torch.arange(replay.shape[0])]
+        if balance_kinds:
+            code = replay.get(("state", "opponent")).reshape(replay.shape[0]).clamp_max(POOL_CODE_BASE)
+            groups = [(code == c).nonzero().squeeze(-1).cpu() for c in code.unique().tolist()]
+        actor_params = [p for p in learner.actor.parameters() if p.requires_grad]
+        total, taken = 0.0, 0
+        for _ in range(steps):
+            idx = balanced_indices(groups, size, generator)
+            loss = self.teacher_weight * self.imitation_loss(learner.actor, replay[idx])
+            learner.optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            norm = torch.nn.utils.clip_grad_norm_(actor_params, self.cfg.max_grad_norm or float("inf"))
+            if not (torch.isfinite(loss.detach()) and torch.isfinite(norm)):
+                learner.optimizer.zero_grad(set_to_none=True)
+                self.nonfinite_skipped += 1
+                continue
+            learner.optimizer.step()
+            total, taken = total + float(loss.detach()), taken + 1
+        return {"navigator/loss_imitation_replay": total / max(taken, 1) / self.teacher_weight}
 
     def state_dict(self) -> dict:
         """Optimiser states per group (module weights are saved by the caller)."""

@@ -15,7 +15,7 @@ from navrl.baselines import make_controller
 from navrl.config.schema import ConfigError
 from navrl.training import Trainer
 from navrl.training.collectors import flatten_batch
-from navrl.training.ppo import TEACHER_KEY, TEACHER_MASK_KEY, PPOLearner
+from navrl.training.ppo import TEACHER_KEY, TEACHER_MASK_KEY, PPOLearner, balanced_indices
 from tests.training.conftest import TINY, tiny_config
 
 # v, omega: near the corner of the navigator's command box, far from an untrained actor's centre.
@@ -119,6 +119,10 @@ def test_the_oracle_labels_the_collected_batch(tmp_path):
         ("teacher.until=1.5", "teacher.until"),
         ("teacher.mode=both", "teacher.mode"),
         ("teacher.mode=imitate", "teacher.mode"),  # imitation of no teacher: nothing to learn from
+        ("teacher.steps=-1", "teacher.steps"),
+        ("teacher.steps=1.5", "teacher.steps"),
+        ("teacher.steps=4", "teacher.steps"),  # replay steps with no teacher
+        ("teacher.replay=0", "teacher.replay"),
     ],
 )
 def test_invalid_teacher_settings_name_their_key(override, key):
@@ -293,3 +297,71 @@ def test_imitate_mode_trains_the_actor_on_the_teachers_labels_only(tmp_path, mod
         trainer.learner.update(data)
     assert _max_change(actor_before, actor) > 0
     assert float(PPOLearner.imitation_loss(actor, data).detach()) < 0.5 * error_before
+
+
+def test_replay_steps_pull_the_actor_from_the_aggregated_samples_of_recent_iterations(tmp_path):
+    trainer = Trainer(
+        tiny_config(
+            "iterations=3",
+            "algo.entropy_coeff=0",
+            "teacher.controller=constant",
+            "teacher.mode=imitate",
+            "teacher.until=1.0",
+            "teacher.steps=30",
+            "teacher.replay=2",
+        ),
+        tmp_path,
+        teacher=ConstantTeacher(),
+    )
+    before = _command_error(trainer)
+    trainer.run()
+    after = _command_error(trainer)
+    assert after < 0.5 * before, (before, after)
+    # The aggregated set holds the labelled samples of the last 2 iterations, no more.
+    sizes = [row["teacher_replay_samples"] for row in trainer.history]
+    per_iteration = sizes[0]
+    assert per_iteration > 0 and sizes[1] == pytest.approx(2 * per_iteration, rel=0.2)
+    assert len(trainer._replay) == 2 and sizes[2] == pytest.approx(sizes[1], rel=0.2)
+    # The replay steps replace the imitation term of PPO's minibatches.
+    assert all("navigator/loss_imitation" not in row for row in trainer.history)
+    replay_losses = [row["navigator/loss_imitation_replay"] for row in trainer.history]
+    assert replay_losses[-1] < replay_losses[0]
+
+
+def test_balanced_indices_draw_each_group_equally():
+    generator = torch.Generator().manual_seed(0)
+    groups = [torch.arange(0, 1000), torch.arange(1000, 1010), torch.arange(1010, 1013)]
+    idx = balanced_indices(groups, 301, generator)
+    counts = [int(((idx >= g.min()) & (idx <= g.max())).sum()) for g in groups]
+    assert counts == [101, 100, 100]
+    # An empty group (a kind absent from the replay) is skipped, not drawn from.
+    idx = balanced_indices([torch.arange(5), torch.arange(0)], 8, generator)
+    assert idx.numel() == 8 and int(idx.max()) < 5
+
+
+@pytest.mark.parametrize("balance", [False, True])
+def test_imitate_balances_the_opponent_kinds_on_request(tmp_path, balance):
+    cfg = tiny_config("teacher.controller=constant", "teacher.steps=1")
+    trainer = Trainer(cfg, tmp_path, teacher=ConstantTeacher())
+    data = flatten_batch(_one_batch(trainer))
+    trainer.learner.teacher_weight = 1.0
+    trainer._label_with_teacher(data)
+    samples = trainer._labelled_samples(data)[:64]
+    # 60 samples of kind 0 and 4 of kind 3 (a scripted strategy): balanced draws see kind 3 half the time.
+    code = torch.zeros(64, 1, dtype=samples.get(("state", "opponent")).dtype)
+    code[60:] = 3
+    samples.set(("state", "opponent"), code)
+    seen = []
+    original = PPOLearner.imitation_loss
+
+    def spy(actor_, batch):
+        seen.append(batch.get(("state", "opponent")).reshape(-1))
+        return original(actor_, batch)
+
+    trainer.learner.imitation_loss = spy
+    trainer.learner.imitate(samples, 20, balance, torch.Generator().manual_seed(0))
+    share = float((torch.cat(seen) == 3).float().mean())
+    if balance:
+        assert share == pytest.approx(0.5, abs=0.02)
+    else:
+        assert share < 0.2

@@ -1,0 +1,14 @@
+- experiment=robust_long
+- seed=0
+- init_from=navrl_robust_long
+- schedule=constant
+- iterations=100
+- teacher.routes.pursuit=/work/main/docs/results/robust/policies/robust_spec_pursuit.pt
+- teacher.routes.lead=/work/main/docs/results/robust/policies/robust_spec_lead.pt
+- teacher.routes.blocker=/work/main/docs/results/robust/policies/robust_spec_blocker.pt
+- teacher.routes.learned=navrl_robust_long
+- teacher.routes.pool=navrl_robust_long
+- teacher.routes.walker=navrl_robust_long
+- teacher.weight=1.0
+- teacher.until=1.0
+- teacher.mode=imitate
