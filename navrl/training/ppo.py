@@ -460,8 +460,9 @@ class PPOLearner:
             return {}
         size = min(self.cfg.minibatch_size, replay.shape[0])
         groups = [torch.arange(replay.shape[0])]
-        if balance_kinds:
-            code = replay.get(("state", "opponent")).reshape(replay.shape[0]).clamp_max(POOL_CODE_BASE)
+        code = replay.get(("state", "opponent"), None) if balance_kinds else None
+        if code is not None:  # no codes: every row's adversaries are the learned ones (one kind)
+            code = code.reshape(replay.shape[0]).clamp_max(POOL_CODE_BASE)
             groups = [(code == c).nonzero().squeeze(-1).cpu() for c in code.unique().tolist()]
         actor_params = [p for p in learner.actor.parameters() if p.requires_grad]
         total, taken = 0.0, 0
