@@ -82,6 +82,9 @@ teacher:
   steps: 0
   replay: 20
   balance_kinds: false
+  # The self-play rows' (scene_rows) teacher: a shipped policy or path/to/policy.pt, e.g. the one
+  # init_from loads, so that the multi-robot manners are labelled too; null: no labels there.
+  scene: null
 
 hydra:
   run:

@@ -22,6 +22,7 @@ def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
     policies (their deterministic command, read through the training env's LIDAR)."""
     from navrl.baselines import CELL_ONLY, available_controllers, make_controller
     from navrl.config.schema import fail
+    from navrl.config.train_schema import SCENE_TEACHER
     from navrl.evaluation.controllers import build_controller, check_controller
     from navrl.training.pretrained import available
 
@@ -30,7 +31,11 @@ def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
     shipped = available()
     teachers = {}
     for route, name in train_cfg.teacher.names().items():
-        key = "teacher.controller" if route == "*" else f"teacher.routes.{route}"
+        keys = {"*": "teacher.controller", SCENE_TEACHER: "teacher.scene"}
+        key = keys.get(route, f"teacher.routes.{route}")
+        if route == SCENE_TEACHER and not (name.endswith(".pt") or name in shipped):
+            # baselines read the game's state keys; the self-play rows are another env
+            fail(key, name, f"a shipped policy ({shipped}) or a path/to/policy.pt")
         if name in baselines:
             teachers[route] = make_controller(name, game)
             continue

@@ -184,6 +184,11 @@ MAX_POOL_SLOTS = 64
 OPPONENT_KINDS = ("learned", *SCRIPTED_STRATEGIES, "pool")
 
 
+# The kind the replay of teacher.steps gives the navigator's self-play samples (scene rows have no
+# opponent): apart from every opponent code, so balance_kinds counts them as a kind of their own.
+SCENE_KIND_CODE = -1
+
+
 def opponent_kind_code(kind: str) -> int:
     """The ``("state", "opponent")`` code of an opponent kind, pooled slots clamped to one code
     (compare with ``code.clamp_max(POOL_CODE_BASE)``)."""

@@ -203,6 +203,8 @@ class PoolConfig:
 
 
 TEACHER_MODES = ("mix", "imitate")
+# The key of teacher.scene among TeacherConfig.names() (not an opponent kind).
+SCENE_TEACHER = "scene"
 
 
 @dataclass
@@ -238,14 +240,20 @@ class TeacherConfig:
     # instead of an imitation term in PPO's minibatches. 0: off.
     steps: int = 0
     replay: int = 20
-    # With steps > 0: each replay minibatch draws every opponent kind present equally often.
+    # With steps > 0: each replay minibatch draws every opponent kind present equally often (the
+    # scene rows' samples count as one more kind).
     balance_kinds: bool = False
+    # The teacher of the navigator's self-play rows (scene_rows): a shipped policy or a
+    # path/to/policy.pt, e.g. the policy a run starts from, so that distilling adversary
+    # specialists does not cost the multi-robot manners; null: those rows carry no labels.
+    scene: str | None = None
 
     def names(self) -> dict[str, str]:
-        """Every teacher by what it labels: ``"*"`` for ``controller`` (all unrouted rows), else the
-        opponent kind of ``routes``."""
+        """Every teacher by what it labels: ``"*"`` for ``controller`` (all unrouted rows),
+        ``"scene"`` for ``scene`` (the self-play rows), else the opponent kind of ``routes``."""
         routed = {kind: name for kind, name in self.routes.items() if name is not None}
-        return ({"*": self.controller} if self.controller is not None else {}) | routed
+        scene = {SCENE_TEACHER: self.scene} if self.scene is not None else {}
+        return ({"*": self.controller} if self.controller is not None else {}) | routed | scene
 
 
 @dataclass
@@ -504,13 +512,20 @@ def validate_teacher(cfg: TrainConfig) -> None:
             fail(f"teacher.routes.{kind}", name, f"null: routes for the kinds the rows draw ({drawn})")
         if not isinstance(name, str) or not name.strip():
             fail(f"teacher.routes.{kind}", name, "a controller name, a shipped policy or a policy .pt")
+    if t.scene is not None:
+        if not isinstance(t.scene, str) or not t.scene.strip():
+            fail("teacher.scene", t.scene, "a shipped policy, a path/to/policy.pt or null")
+        if cfg.scene_rows.envs == 0:
+            fail("teacher.scene", t.scene, "null unless scene_rows.envs > 0 (it labels those rows)")
+        if cfg.model.privileged_actor:
+            fail("teacher.scene", t.scene, "null with model.privileged_actor (it reads whole game rows)")
     if not t.names():
         return
     key = "teacher.controller" if t.controller is not None else "teacher.routes"
     if not (cfg.scenario.layout == "adversarial" and cfg.scenario.n_adversaries > 0):
         fail(
             key,
-            t.controller if t.controller is not None else {k: v for k, v in t.names().items() if k != "*"},
+            t.controller if t.controller is not None else {k: v for k, v in t.routes.items() if v},
             "null unless the scenario has adversaries (the teachers command the game's protagonist)",
         )
 

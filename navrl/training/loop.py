@@ -14,11 +14,12 @@ from typing import Any
 
 import torch
 from omegaconf import OmegaConf
+from tensordict import TensorDict
 from tensordict.nn import TensorDictModuleBase, TensorDictSequential
 from tqdm import tqdm
 
-from navrl.config.schema import PARADIGMS, POOL_CODE_BASE, fail, opponent_kind_code
-from navrl.config.train_schema import TrainConfig, resolve_device, validate_train
+from navrl.config.schema import PARADIGMS, POOL_CODE_BASE, SCENE_KIND_CODE, fail, opponent_kind_code
+from navrl.config.train_schema import SCENE_TEACHER, TrainConfig, resolve_device, validate_train
 from navrl.curriculum import PathClock, Schedule
 from navrl.game import NavigationGame
 from navrl.game.scripted import OpponentMix
@@ -85,6 +86,8 @@ class Trainer:
         if set(teachers) != set(names):
             routed = {k: v for k, v in names.items() if k != "*"}
             key = "teacher.routes" if routed or any(k != "*" for k in teachers) else "teacher.controller"
+            if set(teachers) ^ set(names) == {SCENE_TEACHER}:
+                key, routed = "teacher.scene", cfg.teacher.scene
             fail(
                 key,
                 cfg.teacher.controller if key == "teacher.controller" else routed,
@@ -276,6 +279,8 @@ class Trainer:
         self.learner.teacher_weight = self.teacher_weight()
         if self.teachers and self.learner.teacher_weight > 0:
             self._label_with_teacher(data)
+            if scene is not None and SCENE_TEACHER in self.teachers:
+                self._label_scene(scene)
             stats["teacher_weight"] = self.learner.teacher_weight
         labelled = time.perf_counter()
         # What to go back to if a stop lands mid-update (a few MB; nothing to keep without a stop).
@@ -287,7 +292,10 @@ class Trainer:
             self._restore_learning_state(before, "the copy taken before the abandoned update")
             return False
         if cfg.teacher.steps > 0 and self.learner.teacher_weight > 0:
-            self._replay.append(self._labelled_samples(data))
+            samples = self._labelled_samples(data)
+            if scene is not None and TEACHER_KEY in scene.keys(True):
+                samples = torch.cat([samples, self._labelled_samples(scene, SCENE_KIND_CODE)])
+            self._replay.append(samples)
             replay = torch.cat(list(self._replay)) if len(self._replay) > 1 else self._replay[0]
             t = cfg.teacher
             stats |= self.learner.imitate(replay, t.steps, t.balance_kinds, self.generator)
@@ -354,6 +362,8 @@ class Trainer:
         kind = kind.reshape(flat.shape).clamp_max(POOL_CODE_BASE) if kind is not None else None
         # The routes first; the default teacher ("*") then labels only the rows none of them took.
         for route, teacher in sorted(self.teachers.items(), key=lambda item: item[0] == "*"):
+            if route == SCENE_TEACHER:  # the self-play rows' (_label_scene)
+                continue
             if route == "*":
                 rows = ~labelled
             elif kind is None:  # no opponent codes: every row's adversaries are the learned ones
@@ -369,18 +379,54 @@ class Trainer:
         data.set(TEACHER_KEY, commands.reshape(shape))
         data.set(TEACHER_MASK_KEY, labelled.reshape(*data.shape, 1, 1).expand(*shape[:-1], 1).clone())
 
-    def _labelled_samples(self, data) -> Any:
-        """The samples of ``data`` ``[rows, time]`` a teacher labelled (and that are valid), with
-        what the imitation loss reads: the actor's inputs, the labels, the masks and the opponent
-        kind; ``[S]``."""
+    @torch.no_grad()
+    def _label_scene(self, scene) -> None:
+        """Writes ``teacher.scene``'s commands for every robot of the self-play rows ``scene``
+        ``[rows, time]`` at ``TEACHER_KEY`` (all labelled, ``TEACHER_MASK_KEY``)."""
+        teacher = self.teachers[SCENE_TEACHER]
+        flat = scene.reshape(-1)
+        action = flat.get(("navigator", "action"))
+        commands = teacher(flat.select(*teacher.in_keys)).get(("navigator", "action")).to(action.dtype)
+        shape = scene.get(("navigator", "action")).shape  # [rows, time, K, 2]
+        scene.set(TEACHER_KEY, commands.reshape(shape))
+        scene.set(TEACHER_MASK_KEY, torch.ones(*shape[:-1], 1, dtype=torch.bool, device=action.device))
+
+    def _labelled_samples(self, data, kind: int | None = None) -> Any:
+        """The robots of ``data`` ``[rows, time]`` (each ``[.., K]`` navigators) a teacher labelled
+        and that are valid, one sample each, with what the imitation loss reads: the actor's inputs,
+        the label, the masks and the opponent kind (``kind`` for every sample when given: the
+        self-play rows have none); ``[S]`` samples of one navigator, so that rows of different K
+        share a replay."""
         flat = data.reshape(-1)
-        keep = flat.get(TEACHER_MASK_KEY)
-        valid = flat.get(("navigator", "valid"), None)
-        if valid is not None:
-            keep = keep & valid
-        keys = [*self.modules["navigator_actor"].in_keys, TEACHER_KEY, TEACHER_MASK_KEY]
-        keys += [k for k in (("navigator", "valid"), ("state", "opponent")) if k in flat.keys(True)]
-        return flat.select(*keys)[keep.reshape(flat.shape[0], -1).any(-1)]
+        in_keys = self.modules["navigator_actor"].in_keys
+        if any(key[0] != "navigator" for key in in_keys):  # a privileged actor reads whole rows
+            keep = flat.get(TEACHER_MASK_KEY)
+            if ("navigator", "valid") in flat.keys(True):
+                keep = keep & flat.get(("navigator", "valid"))
+            keys = [*in_keys, TEACHER_KEY, TEACHER_MASK_KEY]
+            keys += [k for k in (("navigator", "valid"), ("state", "opponent")) if k in flat.keys(True)]
+            return flat.select(*keys)[keep.reshape(flat.shape[0], -1).any(-1)]
+        robots = flat.get("navigator").select(
+            *[k[1:] for k in in_keys],
+            TEACHER_KEY[1:],
+            TEACHER_MASK_KEY[1:],
+            *(["valid"] if ("navigator", "valid") in flat.keys(True) else []),
+        )  # [N, K]
+        n, k = robots.shape[:2]
+        robots = robots.reshape(n * k).unsqueeze(-1)  # [N*K, 1]
+        keep = robots.get(TEACHER_MASK_KEY[1:])
+        if "valid" in robots.keys():
+            keep = keep & robots.get("valid")
+        samples = TensorDict({"navigator": robots}, batch_size=[n * k], device=flat.device)
+        code = flat.get(("state", "opponent"), None)
+        if kind is not None or code is not None:
+            code = (
+                torch.full((n, 1), kind, dtype=torch.long, device=flat.device)
+                if kind is not None
+                else code.reshape(n, -1)[:, :1].long()
+            )
+            samples.set(("state", "opponent"), code.repeat_interleave(k, 0))
+        return samples[keep.reshape(n * k)]
 
     def _learning_state(self) -> dict[str, Any]:
         """What an update changes, in the checkpoint's format: module weights, optimiser states and

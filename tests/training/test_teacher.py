@@ -365,3 +365,84 @@ def test_imitate_balances_the_opponent_kinds_on_request(tmp_path, balance):
         assert share == pytest.approx(0.5, abs=0.02)
     else:
         assert share < 0.2
+
+
+class SceneTeacher(TensorDictModuleBase):
+    """Commands ``command`` for every navigator of a row (the self-play rows hold several)."""
+
+    def __init__(self, command: tuple[float, float]) -> None:
+        super().__init__()
+        self.command = command
+        self.in_keys = [("navigator", "observation", "velocity")]
+        self.out_keys = [("navigator", "action")]
+
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        velocity = td.get(("navigator", "observation", "velocity"))
+        td.set(("navigator", "action"), velocity.new_tensor(self.command).expand(*velocity.shape[:-1], 2))
+        return td
+
+
+SCENE = ["scene_rows.envs=2", "scene_rows.navigators=3", "scene_rows.horizon=8", "teacher.scene=scene.pt"]
+SCENE_TARGET = (0.2, -0.6)
+
+
+def test_the_scene_teacher_labels_every_robot_of_the_self_play_rows_into_the_replay(tmp_path):
+    from navrl.config.schema import SCENE_KIND_CODE
+
+    cfg = tiny_config(
+        *SCENE, "iterations=3", "algo.entropy_coeff=0", "teacher.controller=constant", "teacher.mode=imitate",
+        "teacher.until=1.0", "teacher.steps=30", "teacher.replay=1", "teacher.balance_kinds=true",
+    )  # fmt: skip
+    teachers = {"*": ConstantTeacher(), "scene": SceneTeacher(SCENE_TARGET)}
+    trainer = Trainer(cfg, tmp_path, teacher=teachers)
+    trainer.run()
+    replay = trainer._replay[-1]
+    code = replay.get(("state", "opponent")).reshape(-1)
+    scene = code == SCENE_KIND_CODE
+    # Every robot of every self-play step is one sample (2 envs x 8 steps x 3 robots), labelled by
+    # the scene teacher; the game's rows keep the default teacher's label.
+    assert int(scene.sum()) == 2 * 8 * 3 and int((~scene).sum()) > 0
+    labels = replay.get(TEACHER_KEY)
+    assert labels.shape[1:] == (1, 2)
+    assert torch.allclose(labels[scene], torch.tensor(SCENE_TARGET).expand_as(labels[scene]))
+    assert torch.allclose(labels[~scene], torch.tensor(TARGET).expand_as(labels[~scene]))
+    # The replay steps read both kinds, drawn equally (balance_kinds): the two constant teachers
+    # pull the actor to the midpoint of their commands, on a self-play step as on a game step.
+    batch = next(iter(trainer._scene_batches(8))).reshape(-1)
+    with torch.no_grad():
+        dist = trainer.modules["navigator_actor"].get_dist(batch)
+    midpoint = (torch.tensor(SCENE_TARGET) + torch.tensor(TARGET)) / 2
+    error = (dist.deterministic_sample - midpoint).abs() / (dist.high - dist.low)
+    far = (torch.tensor(SCENE_TARGET) - midpoint).abs() / (dist.high - dist.low)
+    assert float(error.mean()) < 0.25 * float(far.mean()), (float(error.mean()), float(far.mean()))
+
+
+def test_scene_labels_join_the_in_minibatch_imitation_term(tmp_path):
+    cfg = tiny_config(*SCENE, "teacher.controller=constant", "iterations=1")
+    trainer = Trainer(cfg, tmp_path, teacher={"*": ConstantTeacher(), "scene": SceneTeacher(SCENE_TARGET)})
+    trainer.run()
+    assert trainer.history[0]["navigator/scene/loss_imitation"] > 0
+
+
+@pytest.mark.parametrize(
+    ("overrides", "key"),
+    [
+        (["teacher.scene=scene.pt"], r"teacher\.scene='scene\.pt'.*scene_rows\.envs"),  # no scene rows
+        ([*SCENE, "teacher.scene=' '"], r"teacher\.scene"),
+        ([*SCENE, "model.privileged_actor=true"], r"teacher\.scene"),
+    ],
+)
+def test_invalid_scene_teachers_name_their_key(overrides, key):
+    with pytest.raises(ConfigError, match=key):
+        tiny_config(*overrides)
+
+
+def test_the_scene_teacher_needs_its_module_and_a_policy(tmp_path):
+    from navrl.cli.train import build_teachers
+
+    cfg = tiny_config(*SCENE, "teacher.controller=constant")
+    with pytest.raises(ConfigError, match=r"teacher\.scene"):
+        Trainer(cfg, tmp_path, teacher={"*": ConstantTeacher()})
+    with pytest.raises(ConfigError, match=r"teacher\.scene='orca'.*shipped policy"):
+        build_teachers(tiny_config(*SCENE[:-1], "teacher.scene=orca"))
+    assert set(build_teachers(tiny_config(*SCENE[:-1], "teacher.scene=navrl_robust"))) == {"scene"}
