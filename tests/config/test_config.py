@@ -157,3 +157,24 @@ def test_adaptive_clock_keys_are_validated_at_load():
     ):
         with pytest.raises(ConfigError, match=message):
             to_train_config(load("train.yaml", ["schedule=progress", override]))
+
+
+def test_robust_dagger_is_the_measured_distillation_command():
+    """experiment=robust_dagger composes what session 33's dagger_scene run was given on the
+    command line (docs/results/robust/screens_s33/dagger_scene/run/overrides.yaml)."""
+    import dataclasses
+    from pathlib import Path
+
+    from omegaconf import OmegaConf
+
+    from navrl.config import to_train_config
+
+    root = Path(__file__).resolve().parents[2]
+    measured = OmegaConf.load(root / "docs/results/robust/screens_s33/dagger_scene/run/overrides.yaml")
+    overrides = [o for o in measured if not o.startswith(("hydra.", "seed="))]
+    by_hand = to_train_config(load("train.yaml", [*overrides, "seed=0"]))
+    experiment = to_train_config(load("train.yaml", ["experiment=robust_dagger", "seed=0"]))
+    assert experiment.teacher.mode == "imitate" and experiment.teacher.scene == "navrl_robust_long"
+    assert dataclasses.replace(experiment, name=by_hand.name) == by_hand
+    for name in experiment.teacher.routes.values():
+        assert name is None or name == "navrl_robust_long" or (root / name).is_file()

@@ -1,0 +1,37 @@
+# @package _global_
+# The distillation stage (sessions 31-33, docs/results.md "Why the distilled student keeps only
+# part of its specialists"): robust_long's rows, started from navrl_robust_long, for 60 iterations
+# at tau 1, in which the protagonist's actor learns only by aggregated DAgger. The rows against
+# each scripted strategy are labelled by that strategy's specialist (a fine-tune of
+# navrl_robust_long that met only it, docs/results/robust/policies/robust_spec_*.pt), every other
+# row, and every robot of the self-play rows, by navrl_robust_long; after each PPO update (its
+# critic and the adversaries still learn) the actor takes 100 minibatches from the labels of the
+# last 30 iterations, every kind drawn equally. ~15 min on 2 cores. Seed 0 scored 46.7% on the
+# suite (navrl_robust_long 43.7% on the same cells), swap6 99.3%, circle 91.2%.
+# Paths are relative to the repository root (run it from there):
+#   navrl-train experiment=robust_dagger seed=0
+defaults:
+  - robust_long
+  - override /schedule: constant
+  - _self_
+
+name: robust_dagger
+init_from: navrl_robust_long
+iterations: 60
+validation:
+  every: 20
+teacher:
+  routes:
+    pursuit: docs/results/robust/policies/robust_spec_pursuit.pt
+    lead: docs/results/robust/policies/robust_spec_lead.pt
+    blocker: docs/results/robust/policies/robust_spec_blocker.pt
+    learned: navrl_robust_long
+    walker: navrl_robust_long
+    pool: navrl_robust_long
+  scene: navrl_robust_long
+  weight: 1.0
+  until: 1.0
+  mode: imitate
+  steps: 100
+  replay: 30
+  balance_kinds: true
