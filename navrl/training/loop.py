@@ -296,10 +296,9 @@ class Trainer:
             if scene is not None and TEACHER_KEY in scene.keys(True):
                 samples = torch.cat([samples, self._labelled_samples(scene, SCENE_KIND_CODE)])
             self._replay.append(samples)
-            replay = torch.cat(list(self._replay)) if len(self._replay) > 1 else self._replay[0]
             t = cfg.teacher
-            stats |= self.learner.imitate(replay, t.steps, t.balance_kinds, self.generator)
-            stats["teacher_replay_samples"] = float(replay.shape[0])
+            stats |= self.learner.imitate(list(self._replay), t.steps, t.balance_kinds, self.generator)
+            stats["teacher_replay_samples"] = float(sum(part.shape[0] for part in self._replay))
         done = time.perf_counter()
         self.iteration += 1
         frames = data.numel() + (scene.numel() if scene is not None else 0)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import torch
@@ -446,29 +446,39 @@ class PPOLearner:
 
     def imitate(
         self,
-        replay: TensorDictBase,
+        replay: TensorDictBase | Sequence[TensorDictBase],
         steps: int,
         balance_kinds: bool = False,
         generator: torch.Generator | None = None,
     ) -> dict[str, float]:
         """``steps`` minibatches (``algo.minibatch_size``) of the navigator actor's imitation loss
         alone, times ``teacher_weight``, on ``replay`` ``[S]`` (labelled samples of past iterations:
-        DAgger's aggregated set), drawn with replacement; with ``balance_kinds`` each minibatch
-        draws every ``("state", "opponent")`` kind present equally often. Returns the mean loss."""
+        DAgger's aggregated set; or its parts, one per iteration, read in place), drawn with
+        replacement; with ``balance_kinds`` each minibatch draws every ``("state", "opponent")``
+        kind present equally often. Returns the mean loss."""
         learner = self.learners["navigator"]
-        if steps <= 0 or self.teacher_weight <= 0 or replay.shape[0] == 0:
+        parts = [replay] if isinstance(replay, TensorDictBase) else list(replay)
+        sizes = [part.shape[0] for part in parts]
+        count = sum(sizes)
+        if steps <= 0 or self.teacher_weight <= 0 or count == 0:
             return {}
-        size = min(self.cfg.minibatch_size, replay.shape[0])
-        groups = [torch.arange(replay.shape[0])]
-        code = replay.get(("state", "opponent"), None) if balance_kinds else None
-        if code is not None:  # no codes: every row's adversaries are the learned ones (one kind)
-            code = code.reshape(replay.shape[0]).clamp_max(POOL_CODE_BASE)
-            groups = [(code == c).nonzero().squeeze(-1).cpu() for c in code.unique().tolist()]
+        size = min(self.cfg.minibatch_size, count)
+        groups = [torch.arange(count)]
+        codes = [part.get(("state", "opponent"), None) for part in parts] if balance_kinds else [None]
+        if all(code is not None for code in codes):  # none: every row's adversaries are the learned ones
+            code = torch.cat([c.reshape(n).cpu() for c, n in zip(codes, sizes, strict=True)])
+            code = code.clamp_max(POOL_CODE_BASE)
+            groups = [(code == c).nonzero().squeeze(-1) for c in code.unique().tolist()]
+        offsets = torch.tensor([0, *sizes]).cumsum(0)
         actor_params = [p for p in learner.actor.parameters() if p.requires_grad]
         total, taken = 0.0, 0
         for _ in range(steps):
             idx = balanced_indices(groups, size, generator)
-            loss = self.teacher_weight * self.imitation_loss(learner.actor, replay[idx])
+            part_of = torch.searchsorted(offsets, idx, right=True) - 1
+            batch = torch.cat(
+                [parts[p][idx[part_of == p] - offsets[p]] for p in part_of.unique().tolist()]
+            )  # the minibatch alone is copied, never the whole replay
+            loss = self.teacher_weight * self.imitation_loss(learner.actor, batch)
             learner.optimizer.zero_grad(set_to_none=True)
             loss.backward()
             norm = torch.nn.utils.clip_grad_norm_(actor_params, self.cfg.max_grad_norm or float("inf"))

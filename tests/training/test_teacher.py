@@ -446,3 +446,32 @@ def test_the_scene_teacher_needs_its_module_and_a_policy(tmp_path):
     with pytest.raises(ConfigError, match=r"teacher\.scene='orca'.*shipped policy"):
         build_teachers(tiny_config(*SCENE[:-1], "teacher.scene=orca"))
     assert set(build_teachers(tiny_config(*SCENE[:-1], "teacher.scene=navrl_robust"))) == {"scene"}
+
+
+def test_imitate_reads_the_replay_in_parts_as_it_reads_their_concatenation(tmp_path):
+    import copy
+
+    cfg = tiny_config("teacher.controller=constant", "teacher.steps=1")
+    trainer = Trainer(cfg, tmp_path, teacher=ConstantTeacher())
+    data = flatten_batch(_one_batch(trainer))
+    trainer.learner.teacher_weight = 1.0
+    trainer._label_with_teacher(data)
+    samples = trainer._labelled_samples(data)
+    code = torch.arange(samples.shape[0]).remainder(3).reshape(-1, 1)  # three kinds, unevenly split
+    samples.set(("state", "opponent"), code)
+    parts = [samples[:10], samples[10:50], samples[50:]]
+    actor = trainer.modules["navigator_actor"]
+    start = (copy.deepcopy(actor.state_dict()), copy.deepcopy(trainer.learner.state_dict()))
+    initial = [p.detach().clone() for p in actor.parameters()]
+    after = []
+    for replay in (torch.cat(parts), parts):
+        actor.load_state_dict(start[0])
+        trainer.learner.load_state_dict(copy.deepcopy(start[1]))
+        stats = trainer.learner.imitate(replay, 5, True, torch.Generator().manual_seed(0))
+        after.append(([p.detach().clone() for p in actor.parameters()], stats))
+    assert after[0][1]["navigator/loss_imitation_replay"] == pytest.approx(
+        after[1][1]["navigator/loss_imitation_replay"]
+    )
+    assert all(torch.allclose(a, b, atol=1e-6) for a, b in zip(after[0][0], after[1][0], strict=True))
+    moved = max(float((a - b).abs().max()) for a, b in zip(after[0][0], initial, strict=True))
+    assert moved > 0  # the steps were taken
