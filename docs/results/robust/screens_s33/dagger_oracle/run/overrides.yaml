@@ -1,0 +1,4 @@
+- experiment=robust_dagger
+- seed=0
+- teacher.routes.learned=oracle_lidar_range
+- teacher.routes.pool=oracle_lidar_range
