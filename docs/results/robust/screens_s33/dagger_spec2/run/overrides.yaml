@@ -1,0 +1,4 @@
+- experiment=robust_dagger
+- seed=0
+- teacher.routes.pursuit=docs/results/robust/policies/robust_spec2_pursuit.pt
+- teacher.routes.lead=docs/results/robust/policies/robust_spec2_lead.pt
