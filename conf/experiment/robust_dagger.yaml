@@ -6,8 +6,10 @@
 # navrl_robust_long that met only it, docs/results/robust/policies/robust_spec_*.pt), every other
 # row, and every robot of the self-play rows, by navrl_robust_long; after each PPO update (its
 # critic and the adversaries still learn) the actor takes 100 minibatches from the labels of the
-# last 30 iterations, every kind drawn equally. ~15 min on 2 cores. Seed 0 scored 46.7% on the
-# suite (navrl_robust_long 43.7% on the same cells), swap6 99.3%, circle 91.2%.
+# last 30 iterations, every kind drawn equally. The self-play rows are denser than robust_long's
+# (16 envs of 8 robots in a 10 m square) so that the multi-robot manners are taught there too.
+# ~17 min on 2 cores. Seed 0 (session 33): suite 45.9% (navrl_robust_long 43.7% on the same
+# cells), swap6 99.6%, circle 96.2%; with robust_long's scene rows 46.7%, circle 91.2%.
 # Paths are relative to the repository root (run it from there):
 #   navrl-train experiment=robust_dagger seed=0
 defaults:
@@ -20,6 +22,10 @@ init_from: navrl_robust_long
 iterations: 60
 validation:
   every: 20
+scene_rows:
+  envs: 16
+  navigators: 8
+  wall_margin: 5.0  # 8 robots do not always fit 6 m inside the walls (an 8 m square)
 teacher:
   routes:
     pursuit: docs/results/robust/policies/robust_spec_pursuit.pt

@@ -160,8 +160,9 @@ def test_adaptive_clock_keys_are_validated_at_load():
 
 
 def test_robust_dagger_is_the_measured_distillation_command():
-    """experiment=robust_dagger composes what session 33's dagger_scene run was given on the
-    command line (docs/results/robust/screens_s33/dagger_scene/run/overrides.yaml)."""
+    """experiment=robust_dagger composes what session 33's dagger_dense run was given on the
+    command line: dagger_scene's overrides (docs/results/robust/screens_s33/dagger_scene/run/
+    overrides.yaml) and the denser self-play rows."""
     import dataclasses
     from pathlib import Path
 
@@ -172,7 +173,8 @@ def test_robust_dagger_is_the_measured_distillation_command():
     root = Path(__file__).resolve().parents[2]
     measured = OmegaConf.load(root / "docs/results/robust/screens_s33/dagger_scene/run/overrides.yaml")
     overrides = [o for o in measured if not o.startswith(("hydra.", "seed="))]
-    by_hand = to_train_config(load("train.yaml", [*overrides, "seed=0"]))
+    dense = ["scene_rows.envs=16", "scene_rows.navigators=8", "scene_rows.wall_margin=5.0"]
+    by_hand = to_train_config(load("train.yaml", [*overrides, *dense, "seed=0"]))
     experiment = to_train_config(load("train.yaml", ["experiment=robust_dagger", "seed=0"]))
     assert experiment.teacher.mode == "imitate" and experiment.teacher.scene == "navrl_robust_long"
     assert dataclasses.replace(experiment, name=by_hand.name) == by_hand

@@ -1,0 +1,5 @@
+- experiment=robust_dagger
+- seed=0
+- scene_rows.navigators=8
+- scene_rows.envs=16
+- scene_rows.wall_margin=5.0
