@@ -8,8 +8,8 @@
 # critic and the adversaries still learn) the actor takes 100 minibatches from the labels of the
 # last 30 iterations, every kind drawn equally. The self-play rows are denser than robust_long's
 # (16 envs of 8 robots in a 10 m square) so that the multi-robot manners are taught there too.
-# ~17 min on 2 cores. Seed 0 (session 33): suite 45.9% (navrl_robust_long 43.7% on the same
-# cells), swap6 99.6%, circle 96.2%; with robust_long's scene rows 46.7%, circle 91.2%.
+# ~17 min on 2 cores. Seeds 0 / 1 (session 33): suite 45.9 / 46.9% (navrl_robust_long 43.7% on
+# the same cells), swap6 99.6 / 98.1%, circle 96.2 / 91.3% (the fine-tune still costs circle).
 # Paths are relative to the repository root (run it from there):
 #   navrl-train experiment=robust_dagger seed=0
 defaults:
