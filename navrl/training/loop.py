@@ -418,13 +418,12 @@ class Trainer:
             keep = keep & robots.get("valid")
         samples = TensorDict({"navigator": robots}, batch_size=[n * k], device=flat.device)
         code = flat.get(("state", "opponent"), None)
-        if kind is not None or code is not None:
-            code = (
-                torch.full((n, 1), kind, dtype=torch.long, device=flat.device)
-                if kind is not None
-                else code.reshape(n, -1)[:, :1].long()
-            )
-            samples.set(("state", "opponent"), code.repeat_interleave(k, 0))
+        if kind is not None:
+            code = torch.full((n, 1), kind, dtype=torch.long, device=flat.device)
+        elif code is None:  # no opponent codes: every row's adversaries are the learned ones
+            code = torch.full((n, 1), opponent_kind_code("learned"), dtype=torch.long, device=flat.device)
+        code = code.reshape(n, -1)[:, :1].long()
+        samples.set(("state", "opponent"), code.repeat_interleave(k, 0))  # every part has one
         return samples[keep.reshape(n * k)]
 
     def _learning_state(self) -> dict[str, Any]:
