@@ -52,6 +52,10 @@ scene_rows:
   wall_margin: 6.0    # m; starts and goals inside the central 8 m of the 20 m arena, where robots meet
   horizon: 64         # steps per scene env per iteration (episodes run on across iterations)
   loss_weight: 1.0
+  # random layout: this share of the episodes is a ring crossing (starts on a ring of radius
+  # U[ring_radius] m, random centre and rotation, goals antipodal: every robot meets every other)
+  ring_share: 0.0
+  ring_radius: [2.5, 4.0]
 
 # Past snapshots of the learned adversaries (env.opponents.pool_fraction of the rows play one).
 pool:

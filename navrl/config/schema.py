@@ -17,6 +17,9 @@ T = TypeVar("T")
 
 PARADIGMS = ("chasing", "blocking", "crossing")
 LAYOUTS = ("adversarial", "swap6", "circle", "random")
+# Ring crossings (scenario.ring_share): each start moves by up to this share of half the even
+# angular spacing, so neighbours keep at least 1 - RING_JITTER of it.
+RING_JITTER = 0.5
 
 
 class ConfigError(ValueError):
@@ -293,6 +296,10 @@ class ScenarioConfig:
     cross_fraction: float = 0.75
     cross_spread: float = 3.0
     circle_radius: float = 4.0
+    # Random layout: this share of the rows (drawn at each reset) is a ring crossing instead (the
+    # circle layout with radius U[ring_radius] m, centre, rotation and spacing drawn per row).
+    ring_share: float = 0.0
+    ring_radius: list[float] = field(default_factory=lambda: [2.5, 4.0])
     # Minimum clearance between footprints at the start and between goals (m).
     min_spacing: float = 0.3
     # Keep starts and goals this far inside the walls (m).
@@ -450,6 +457,9 @@ def validate_scenario(cfg: ScenarioConfig, env: EnvConfig, prefix: str = "scenar
     half = env.arena.size / 2
     _check_range(f"{prefix}.wall_margin", cfg.wall_margin, 0.0, half, low_open=True)
     _check_range(f"{prefix}.min_spacing", cfg.min_spacing, 0.0)
+    _check_range(f"{prefix}.ring_share", cfg.ring_share, 0.0, 1.0)
+    if cfg.ring_share > 0 and cfg.layout != "random":
+        fail(f"{prefix}.ring_share", cfg.ring_share, f"0 unless {prefix}.layout is random")
     if cfg.layout == "adversarial":
         if not cfg.paradigms:
             fail(f"{prefix}.paradigms", cfg.paradigms, f"a non-empty subset of {list(PARADIGMS)}")
@@ -484,6 +494,19 @@ def validate_scenario(cfg: ScenarioConfig, env: EnvConfig, prefix: str = "scenar
                 half - cfg.wall_margin,
                 low_open=True,
             )
+        if cfg.layout == "random" and cfg.ring_share > 0:
+            _check_pair(f"{prefix}.ring_radius", cfg.ring_radius, 0.0, half - cfg.wall_margin)
+            # Neighbours' closest chord on the smallest ring must clear two footprints' circles.
+            gap = 2 * math.pi / cfg.n_navigators * (1 - RING_JITTER) if cfg.n_navigators > 1 else math.pi
+            need = (2 * math.sqrt(2) * env.limits.navigator_half_size + cfg.min_spacing) / (
+                2 * math.sin(gap / 2)
+            )
+            if cfg.ring_radius[0] < need:
+                fail(
+                    f"{prefix}.ring_radius[0]",
+                    cfg.ring_radius[0],
+                    f"[{need:.2f}, {half - cfg.wall_margin}] m for {cfg.n_navigators} robots",
+                )
         if cfg.layout == "swap6" and half - cfg.wall_margin < 8.0:
             fail("env.arena.size", env.arena.size, ">= 16 + 2*scenario.wall_margin for swap6")
 

@@ -21,6 +21,7 @@ from navrl.config.schema import (
     mark_validated,
     opponent_kinds_drawn,
     validate,
+    validate_scenario,
     validated_once,
 )
 
@@ -186,6 +187,10 @@ class SceneRowsConfig:
     wall_margin: float = 6.0
     horizon: int = 64  # env steps per scene env per iteration (episodes run on across iterations)
     loss_weight: float = 1.0  # of the scene rows' PPO loss against the game rows'
+    # Random layout: this share of the episodes is a ring crossing (scenario.ring_share: starts
+    # on a ring of radius U[ring_radius] m, goals antipodal), where every robot meets every other.
+    ring_share: float = 0.0
+    ring_radius: list[float] = field(default_factory=lambda: [2.5, 4.0])
 
 
 @dataclass
@@ -321,6 +326,8 @@ class TrainConfig:
             n_navigators=r.navigators,
             n_adversaries=0,
             wall_margin=r.wall_margin,
+            ring_share=r.ring_share,
+            ring_radius=list(r.ring_radius),
         )
         game = GameConfig(
             env=self.env,
@@ -574,6 +581,11 @@ def validate_scene_rows(cfg: TrainConfig) -> None:
         fail("scene_rows.horizon", r.horizon, "an integer >= 1")
     if not (math.isfinite(r.loss_weight) and r.loss_weight > 0):
         fail("scene_rows.loss_weight", r.loss_weight, "(0, inf)")
+    if not 0 <= r.ring_share <= 1:
+        fail("scene_rows.ring_share", r.ring_share, "[0, 1]")
+    if r.ring_share > 0:
+        game = cfg.scene_game()
+        validate_scenario(game.scenario, game.env, "scene_rows")  # ring keys named scene_rows.*
     try:
         validate(cfg.scene_game())
     except ConfigError as err:

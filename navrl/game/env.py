@@ -7,7 +7,14 @@ from tensordict import TensorDict, TensorDictBase
 from torch import Tensor
 from torchrl.envs import EnvBase
 
-from navrl.config.schema import PARADIGMS, POOL_CODE_BASE, SCRIPTED_STRATEGIES, GameConfig, validate
+from navrl.config.schema import (
+    PARADIGMS,
+    POOL_CODE_BASE,
+    RING_JITTER,
+    SCRIPTED_STRATEGIES,
+    GameConfig,
+    validate,
+)
 from navrl.game.aggressiveness import aggressiveness
 from navrl.game.dynamics import GameDynamics
 from navrl.game.observations import adversary_view_size, goal_polar
@@ -22,6 +29,7 @@ from navrl.sim.layouts import (
     circle,
     sample_adversarial,
     sample_random,
+    sample_ring,
     swap6,
 )
 from navrl.sim.rows import for_any_rows
@@ -248,8 +256,26 @@ class NavigationGame(EnvBase):
             return swap6(half)
         if sc.layout == "circle":
             return circle(half, sc.circle_radius)
-        return sample_random(
-            self.rng, half, arena, tuple(sc.goal_distance), sc.wall_margin, sc.min_spacing, everyone, compiled
+        if sc.ring_share <= 0:
+            return sample_random(
+                self.rng,
+                half,
+                arena,
+                tuple(sc.goal_distance),
+                sc.wall_margin,
+                sc.min_spacing,
+                everyone,
+                compiled,
+            )
+        ring = torch.rand(rows.shape[0], generator=self.rng, device=self.device) < sc.ring_share
+        pose, goal = sample_random(
+            self.rng, half, arena, tuple(sc.goal_distance), sc.wall_margin, sc.min_spacing, ~ring, compiled
+        )
+        ring_pose, ring_goal = sample_ring(
+            self.rng, half, arena, tuple(sc.ring_radius), sc.wall_margin, sc.min_spacing, ring, RING_JITTER
+        )
+        return torch.where(ring[:, None, None], ring_pose, pose), torch.where(
+            ring[:, None, None], ring_goal, goal
         )
 
     def _explicit_placement(

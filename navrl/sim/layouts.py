@@ -341,6 +341,46 @@ def sample_random(
     return resample_until_valid(place, mask)
 
 
+def sample_ring(
+    gen: torch.Generator,
+    half_size: Tensor,
+    arena: Arena,
+    radius: tuple[float, float],
+    wall_margin: float,
+    min_spacing: float,
+    mask: Tensor,
+    jitter: float = 0.5,
+) -> tuple[Tensor, Tensor]:
+    """N robots on a ring of radius U[``radius``] m about a random centre, each goal the antipodal
+    point, all facing the centre: the circle layout with its radius, centre, rotation and spacing
+    drawn per row (each start moves by up to ``jitter`` of half the even spacing, so no two
+    bunch), so every pair still meets near the middle. -> pose ``[B, N, 3]``, goal ``[B, N, 2]``."""
+    n = half_size.shape[1]
+    like = half_size
+    room = arena.half - wall_margin
+    shapes = ((1,), (2,), (1,), (n,))
+
+    def place(idx: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+        b = idx.shape[0]
+        u = torch.rand(b * (n + 4), generator=gen, dtype=like.dtype, device=like.device)
+        r, centre, turn, wobble = _split_draws(u, b, shapes)
+        r = _scaled(r, *radius)
+        centre = _scaled(centre, -1.0, 1.0) * (room - r).clamp_min(0.0)
+        step = 2 * math.pi / n
+        angle = (
+            torch.arange(n, dtype=like.dtype, device=like.device) * step
+            + _scaled(turn, 0.0, step)
+            + _scaled(wobble, -0.5, 0.5) * (jitter * step)
+        )
+        offset = r[..., None] * torch.stack((torch.cos(angle), torch.sin(angle)), -1)
+        start, goal = centre[:, None] + offset, centre[:, None] - offset
+        pose = torch.cat((start, wrap_angle(angle + math.pi)[..., None]), -1)
+        bad = placement_violations(pose, half_size[idx], goal, arena, min_spacing, wall_margin)
+        return pose, goal, bad
+
+    return resample_until_valid(place, mask)
+
+
 def _random_place(
     rows: tuple[list[Tensor], Tensor],
     arena_half: float,

@@ -196,6 +196,36 @@ def test_invalid_config_names_key_and_range(key, value, message):
         make_env("chasing", **({"num_envs": 2} | {key: value}))
 
 
+@pytest.mark.parametrize(
+    ("scenario", "overrides", "message"),
+    [
+        ("random", {"ring_share": 1.5}, r"scenario.ring_share=1.5.*\[0.0, 1.0\]"),
+        ("circle", {"ring_share": 0.5}, r"scenario.ring_share=0.5.*unless scenario.layout is random"),
+        ("random", {"ring_share": 0.5, "ring_radius": [0.5, 3.0]}, r"scenario.ring_radius\[0\]=0.5"),
+        ("random", {"ring_share": 0.5, "ring_radius": [3.0, 9.5]}, r"scenario.ring_radius\[1\]=9.5"),
+    ],
+)
+def test_bad_ring_crossings_fail_naming_the_key(scenario, overrides, message):
+    with pytest.raises(ConfigError, match=message):
+        make_env(scenario, num_envs=2, **overrides)
+
+
+def test_ring_share_mixes_ring_crossings_into_the_random_layout():
+    env = make_env("random", num_envs=64, seed=3, n_navigators=6, ring_share=0.5)
+    td = env.reset()
+    pose, goal = td["state", "pose"][..., :2], td["state", "goal"]
+    centre = (pose + goal) / 2
+    # A ring row: every robot's start-goal midpoint is the same point (antipodal goals).
+    ring = (centre - centre[:, :1]).norm(dim=-1).amax(-1) < 1e-4
+    assert 16 <= int(ring.sum()) <= 48  # about half of 64 rows
+    r = (pose[ring] - centre[ring]).norm(dim=-1)
+    assert float(r.min()) >= 2.5 - 1e-4 and float(r.max()) <= 4.0 + 1e-4
+    assert float((r - r[:, :1]).abs().max()) < 1e-4
+    plain = make_env("random", num_envs=64, seed=3, n_navigators=6).reset()
+    plain_centre = (plain["state", "pose"][..., :2] + plain["state", "goal"]) / 2
+    assert not bool(((plain_centre - plain_centre[:, :1]).norm(dim=-1).amax(-1) < 1e-4).any())
+
+
 def test_unknown_and_ambiguous_override_keys():
     from navrl.config import _resolve_key
 

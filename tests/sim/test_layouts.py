@@ -20,6 +20,7 @@ from navrl.sim.layouts import (
     placement_violations,
     sample_adversarial,
     sample_random,
+    sample_ring,
     swap6,
 )
 
@@ -347,3 +348,32 @@ def test_a_circle_too_small_for_its_robots_is_a_layout_error():
     circle(torch.full((1, 100), 0.1), 4.0)
     with pytest.raises(LayoutError, match=r"circle of radius 4\.0 m cannot hold 200 robots"):
         circle(torch.full((1, 200), 0.1), 4.0)
+
+
+def test_sample_ring_is_a_circle_crossing_with_drawn_radius_centre_and_spacing():
+    b, n, half = 64, 8, 10.0
+    hs = torch.full((b, n), 0.1)
+    gen = torch.Generator().manual_seed(7)
+    mask = torch.ones(b, dtype=torch.bool)
+    wall_margin, radius = 5.0, (2.5, 4.0)
+    pose, goal = sample_ring(gen, hs, arena(half), radius, wall_margin, 0.3, mask, jitter=0.5)
+    assert pose.shape == (b, n, 3) and goal.shape == (b, n, 2)
+    centre = (pose[..., :2] + goal) / 2  # goals antipodal: every robot's midpoint is the centre
+    torch.testing.assert_close(centre, centre[:, :1].expand(-1, n, -1), atol=1e-5, rtol=0)
+    r = torch.linalg.vector_norm(pose[..., :2] - centre, dim=-1)
+    torch.testing.assert_close(r, r[:, :1].expand(-1, n), atol=1e-5, rtol=0)  # one ring a row
+    assert float(r.min()) >= radius[0] - EPS and float(r.max()) <= radius[1] + EPS
+    assert float(r[:, 0].std()) > 0.2 and float(centre[:, 0].std()) > 0.2  # drawn per row
+    # Starts and goals inside the central 2 x (10 - 5) m square; facing the centre.
+    assert float(pose[..., :2].abs().max()) <= half - wall_margin + EPS
+    assert float(goal.abs().max()) <= half - wall_margin + EPS
+    to_centre = torch.atan2(*(centre - pose[..., :2]).flip(-1).unbind(-1))
+    assert float(wrap_angle(pose[..., 2] - to_centre).abs().max()) < 1e-4
+    # Neighbours keep at least (1 - jitter) of the even spacing 2 pi / n.
+    angle = torch.atan2(*(pose[..., :2] - centre).flip(-1).unbind(-1)).sort(-1).values
+    gaps = torch.diff(torch.cat((angle, angle[:, :1] + 2 * PI), -1), dim=-1)
+    assert float(gaps.min()) >= (2 * PI / n) * 0.5 - 1e-4
+    assert float(gaps.std()) > 0.01  # not the even circle
+    assert_no_overlap(pose, hs)
+    again = sample_ring(torch.Generator().manual_seed(7), hs, arena(half), radius, wall_margin, 0.3, mask)
+    assert torch.equal(again[0], pose) and torch.equal(again[1], goal)

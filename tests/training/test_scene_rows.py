@@ -115,9 +115,15 @@ def test_a_run_with_scene_rows_checkpoints_their_critic_and_exports_actors_only(
         ("scene_rows.wall_margin=10", "scene_rows.wall_margin"),
         ("scene_rows.horizon=0", "scene_rows.horizon"),
         ("scene_rows.loss_weight=0", "scene_rows.loss_weight"),
+        ("scene_rows.ring_share=2", "scene_rows.ring_share"),
+        ("scene_rows.ring_share=0.5 scene_rows.ring_radius=[0.2,3]", "scene_rows.ring_radius"),
     ],
 )
 def test_bad_scene_rows_fail_at_start_up_naming_the_key(override, key):
-    overrides = [override] if override.startswith("scene_rows.envs") else ["scene_rows.envs=2", override]
+    overrides = (
+        override.split()
+        if override.startswith("scene_rows.envs")
+        else ["scene_rows.envs=2", *override.split()]
+    )
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         tiny_config(*overrides)
