@@ -37,6 +37,9 @@ validation:
   scene_navigators: 8
   scene_episodes: 32
   scene_jitter: 0.1   # m on each scene start (fixed layouts would replay one episode)
+  # An iteration whose every scene validates at >= scene_floor outranks any that does not; the
+  # score decides within each group (0: off, the score alone).
+  scene_floor: 0.0
   time_limit: 25.0    # s, adversarial episodes (goals 4-5.5 m away)
   scene_time_limit: 60.0  # s, multi-robot scenes (swap6 crosses 16 m)
   seed: 31337

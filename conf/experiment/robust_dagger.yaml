@@ -21,11 +21,18 @@ name: robust_dagger
 init_from: navrl_robust_long
 iterations: 60
 validation:
-  every: 20
+  every: 10
+  # Keep the best-scored iteration among those that still validate >= 98% in swap6 and circle:
+  # the adversarial gains come first only where the multi-robot manners held (session 34).
+  scene_floor: 0.98
 scene_rows:
   envs: 16
   navigators: 8
   wall_margin: 5.0  # 8 robots do not always fit 6 m inside the walls (an 8 m square)
+  # Half the self-play episodes are ring crossings (radius 2.5-4 m, random centre, rotation and
+  # spacing, goals antipodal), where all 8 robots meet at once (session 34: circle held 96-100%
+  # in validation where plain random rows fell to 82-90% after iteration 20).
+  ring_share: 0.5
 teacher:
   routes:
     pursuit: docs/results/robust/policies/robust_spec_pursuit.pt

@@ -165,6 +165,10 @@ class ValidationConfig:
     scene_navigators: int = 8  # robots per circle/random scene (swap6 has 6)
     scene_episodes: int = 32
     scene_jitter: float = 0.1  # m, uniform on each scene start (as navrl-eval start_jitter)
+    # Selection with a floor on the scenes: an iteration whose every scene validates at >= this
+    # success rate outranks any that does not, and the score decides within each group (0: off,
+    # the score alone), so that adversarial gains never buy a checkpoint that lost its manners.
+    scene_floor: float = 0.0
     time_limit: float = 25.0  # simulated seconds before an adversarial validation episode times out
     scene_time_limit: float = 60.0  # the same for the multi-robot scenes (as navrl-eval's time_limit)
     seed: int = 31337  # its own episodes: not the suite's, not the final evaluation's
@@ -616,6 +620,8 @@ def validate_validation(v: ValidationConfig, prefix: str = "validation") -> None
     ):
         if value < low:
             fail(f"{prefix}.{key}", value, f"an integer >= {low}")
+    if not 0 <= v.scene_floor <= 1:
+        fail(f"{prefix}.scene_floor", v.scene_floor, "[0, 1] (a success rate; 0: off)")
     if not (math.isfinite(v.scene_jitter) and v.scene_jitter >= 0):
         fail(f"{prefix}.scene_jitter", v.scene_jitter, "[0, inf) m")
     for key in ("time_limit", "scene_time_limit"):

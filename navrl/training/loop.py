@@ -472,13 +472,21 @@ class Trainer:
         if logger is not None:
             for key, value in scores.items():
                 logger.log_scalar(key, float(value), step=self.iteration)
+        floor = self.cfg.validation.scene_floor
+        held = all(v >= floor for k, v in scores.items() if k.split("/")[1] in self.validator.scenes)
         # A tie goes to the later snapshot: equally scored, it has trained longer (a robots-only
         # run can validate 100% at several iterations; the last of them drove faster in session 11).
-        if math.isfinite(score) and (self.best is None or score >= self.best["score"]):
-            self.best = {"iteration": self.iteration, "score": score, "tau": tau}
+        # A best from before scene_floor existed held it (the score alone ranked it).
+        rank = (held, score)
+        if math.isfinite(score) and (
+            self.best is None or rank >= (bool(self.best.get("scene_floor_held", True)), self.best["score"])
+        ):
+            self.best = {"iteration": self.iteration, "score": score, "tau": tau, "scene_floor_held": held}
             self.save(self.run_dir / "checkpoints" / "best.pt")
             self.export_policy(self.run_dir / "best_policy.pt")
         parts = "  ".join(f"{k.split('/')[1]} {val:.0%}" for k, val in scores.items() if k.endswith("rate"))
+        if floor > 0 and not held:
+            parts += f"; a scene below scene_floor {floor:.0%}"
         tqdm.write(
             f"navrl-train: iteration {self.iteration}: validation {score:.1%} ({parts}); "
             f"best {self.best['score']:.1%} at iteration {self.best['iteration']}"

@@ -46,6 +46,7 @@ def _parked():
         ("validation.max_speed=0", "validation.max_speed"),
         ("validation.episodes=0", "validation.episodes"),
         ("validation.scene_jitter=-0.1", "validation.scene_jitter"),
+        ("validation.scene_floor=1.5", "validation.scene_floor"),
         ("validation.time_limit=0", "validation.time_limit"),
         ("validation.scene_time_limit=-1", "validation.scene_time_limit"),
     ],
@@ -144,6 +145,34 @@ def test_trainer_keeps_the_best_validated_iteration(tmp_path):
     # The record survives a resume.
     resumed = Trainer(tiny_config(f"resume={tmp_path / 'checkpoints' / 'last.pt'}"), tmp_path / "r")
     assert resumed.best == trainer.best
+
+
+class _ScriptedScores:
+    """A validator whose scores are given: (score, circle rate) per call, in order."""
+
+    def __init__(self, script):
+        self.scenes = {"circle": None}
+        self.script = iter(script)
+
+    def __call__(self, navigator, adversary):
+        score, circle = next(self.script)
+        return {"validation/circle/success_rate": circle, "validation/score": score}
+
+
+@pytest.mark.parametrize(("floor", "kept"), [(0.0, 1), (0.9, 2), (1.0, 1)])
+def test_scene_floor_ranks_iterations_that_hold_their_scenes_first(tmp_path, floor, kept):
+    cfg = tiny_config("validation.every=1", "validation.start_tau=0", f"validation.scene_floor={floor}")
+    trainer = Trainer(cfg, tmp_path)
+    # Iteration 1 scores best but loses circle, 2 alone holds 90% of it, 3 is between them. With
+    # no floor the score decides; at 0.9 only 2 holds it; at 1.0 none does: the score decides again.
+    trainer.validator = _ScriptedScores([(0.9, 0.5), (0.6, 0.95), (0.8, 0.4)])
+    for iteration in (1, 2, 3):
+        trainer.iteration = iteration
+        trainer.history.append({"iteration": iteration})
+        trainer._validate(None)
+    assert trainer.best["iteration"] == kept
+    assert trainer.best["scene_floor_held"] == (floor < 1.0)
+    assert load_checkpoint(tmp_path / "checkpoints" / "best.pt")["iteration"] == kept
 
 
 def test_validation_does_not_change_what_is_trained(tmp_path):
