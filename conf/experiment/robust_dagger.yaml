@@ -8,10 +8,12 @@
 # critic and the adversaries still learn) the actor takes 100 minibatches from the labels of the
 # last 30 iterations, every kind drawn equally. The self-play rows are denser than robust_long's
 # (16 envs of 8 robots in a 10 m square) so that the multi-robot manners are taught there too.
-# ~17 min on 2 cores. Seeds 0 / 1 (session 33): suite 45.9 / 46.9% (navrl_robust_long 43.7% on
-# the same cells), swap6 99.6 / 98.1%, circle 96.2 / 91.3% (the fine-tune still costs circle).
+# Half the self-play episodes are ring crossings, and selection keeps the best-scored validated
+# iteration whose swap6 and circle hold 98% (session 34). ~23 min on 2 cores. Seeds 0 / 1 / 2:
+# suite 46.1 / 46.5 / 46.5% (navrl_robust_long 43.7% on the same cells), swap6 98.5 / 99.7 /
+# 97.3%, circle 98.7 / 96.7 / 98.2%; seed 1 ships as navrl_robust_dagger.
 # Paths are relative to the repository root (run it from there):
-#   navrl-train experiment=robust_dagger seed=0
+#   navrl-train experiment=robust_dagger seed=1
 defaults:
   - robust_long
   - override /schedule: constant

@@ -36,6 +36,7 @@ DOCUMENTED_POLICIES = (
     "navrl_sigmoid",
     "navrl_robust",
     "navrl_robust_long",
+    "navrl_robust_dagger",
     "drlmaca",
 )
 

@@ -182,3 +182,18 @@ def test_robust_dagger_is_the_measured_distillation_command():
     assert dataclasses.replace(experiment, name=by_hand.name) == by_hand
     for name in experiment.teacher.routes.values():
         assert name is None or name == "navrl_robust_long" or (root / name).is_file()
+
+
+def test_shipped_robust_dagger_is_what_its_documented_command_composes():
+    """navrl/pretrained/README.md: `navrl-train experiment=robust_dagger seed=1` reproduces
+    navrl_robust_dagger; its shipped config (the run's resolved one) must be that command's, but
+    for the run's name and its resume path."""
+    import dataclasses
+
+    from navrl.config import to_train_config
+    from navrl.training.pretrained import load_policy
+
+    _, shipped = load_policy("navrl_robust_dagger")
+    composed = to_train_config(load("train.yaml", ["experiment=robust_dagger", "seed=1"]))
+    assert composed.scene_rows.ring_share == 0.5 and composed.validation.scene_floor == 0.98
+    assert dataclasses.replace(shipped, name=composed.name, resume=composed.resume) == composed

@@ -1,0 +1,2 @@
+- experiment=robust_dagger
+- seed=2

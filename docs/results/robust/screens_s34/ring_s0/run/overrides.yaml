@@ -1,0 +1,4 @@
+- experiment=robust_dagger
+- seed=0
+- scene_rows.ring_share=0.5
+- validation.every=10
