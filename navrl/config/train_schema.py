@@ -585,13 +585,11 @@ def validate_scene_rows(cfg: TrainConfig) -> None:
         fail("scene_rows.horizon", r.horizon, "an integer >= 1")
     if not (math.isfinite(r.loss_weight) and r.loss_weight > 0):
         fail("scene_rows.loss_weight", r.loss_weight, "(0, inf)")
-    if not 0 <= r.ring_share <= 1:
-        fail("scene_rows.ring_share", r.ring_share, "[0, 1]")
-    if r.ring_share > 0:
-        game = cfg.scene_game()
+    game = cfg.scene_game()
+    if r.ring_share != 0:
         validate_scenario(game.scenario, game.env, "scene_rows")  # ring keys named scene_rows.*
     try:
-        validate(cfg.scene_game())
+        validate(game)
     except ConfigError as err:
         fail("scene_rows.navigators", r.navigators, f"a {r.layout} scene the arena holds ({err})")
 

@@ -256,21 +256,24 @@ class NavigationGame(EnvBase):
             return swap6(half)
         if sc.layout == "circle":
             return circle(half, sc.circle_radius)
-        if sc.ring_share <= 0:
-            return sample_random(
-                self.rng,
-                half,
-                arena,
-                tuple(sc.goal_distance),
-                sc.wall_margin,
-                sc.min_spacing,
-                everyone,
-                compiled,
-            )
-        ring = torch.rand(rows.shape[0], generator=self.rng, device=self.device) < sc.ring_share
-        pose, goal = sample_random(
-            self.rng, half, arena, tuple(sc.goal_distance), sc.wall_margin, sc.min_spacing, ~ring, compiled
+        # Ring rows are drawn first (the RNG order every ring_share > 0 run has used).
+        ring = (
+            torch.rand(rows.shape[0], generator=self.rng, device=self.device) < sc.ring_share
+            if sc.ring_share > 0
+            else None
         )
+        pose, goal = sample_random(
+            self.rng,
+            half,
+            arena,
+            tuple(sc.goal_distance),
+            sc.wall_margin,
+            sc.min_spacing,
+            everyone if ring is None else ~ring,
+            compiled,
+        )
+        if ring is None:
+            return pose, goal
         ring_pose, ring_goal = sample_ring(
             self.rng, half, arena, tuple(sc.ring_radius), sc.wall_margin, sc.min_spacing, ring, RING_JITTER
         )

@@ -349,7 +349,7 @@ def sample_ring(
     wall_margin: float,
     min_spacing: float,
     mask: Tensor,
-    jitter: float = 0.5,
+    jitter: float,
 ) -> tuple[Tensor, Tensor]:
     """N robots on a ring of radius U[``radius``] m about a random centre, each goal the antipodal
     point, all facing the centre: the circle layout with its radius, centre, rotation and spacing

@@ -473,7 +473,7 @@ class Trainer:
             for key, value in scores.items():
                 logger.log_scalar(key, float(value), step=self.iteration)
         floor = self.cfg.validation.scene_floor
-        held = all(v >= floor for k, v in scores.items() if k.split("/")[1] in self.validator.scenes)
+        held = all(scores[f"validation/{layout}/success_rate"] >= floor for layout in self.validator.scenes)
         # A tie goes to the later snapshot: equally scored, it has trained longer (a robots-only
         # run can validate 100% at several iterations; the last of them drove faster in session 11).
         # A best from before scene_floor existed held it (the score alone ranked it).

@@ -375,5 +375,7 @@ def test_sample_ring_is_a_circle_crossing_with_drawn_radius_centre_and_spacing()
     assert float(gaps.min()) >= (2 * PI / n) * 0.5 - 1e-4
     assert float(gaps.std()) > 0.01  # not the even circle
     assert_no_overlap(pose, hs)
-    again = sample_ring(torch.Generator().manual_seed(7), hs, arena(half), radius, wall_margin, 0.3, mask)
+    again = sample_ring(
+        torch.Generator().manual_seed(7), hs, arena(half), radius, wall_margin, 0.3, mask, 0.5
+    )
     assert torch.equal(again[0], pose) and torch.equal(again[1], goal)
