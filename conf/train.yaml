@@ -89,6 +89,9 @@ teacher:
   steps: 0
   replay: 20
   balance_kinds: false
+  # With balance_kinds: the fraction of each replay minibatch taken from the self-play rows'
+  # samples (the opponent kinds split the rest equally); null: an equal share, one kind among them.
+  scene_share: null
   # The self-play rows' (scene_rows) teacher: a shipped policy or path/to/policy.pt, e.g. the one
   # init_from loads, so that the multi-robot manners are labelled too; null: no labels there.
   scene: null

@@ -252,6 +252,10 @@ class TeacherConfig:
     # With steps > 0: each replay minibatch draws every opponent kind present equally often (the
     # scene rows' samples count as one more kind).
     balance_kinds: bool = False
+    # With balance_kinds: the fraction of each replay minibatch drawn from the scene rows' samples
+    # (the other kinds split the rest equally), e.g. to weigh the multi-robot manners more than
+    # one kind in 1 + the opponent kinds; null: an equal share like every kind.
+    scene_share: float | None = None
     # The teacher of the navigator's self-play rows (scene_rows): a shipped policy or a
     # path/to/policy.pt, e.g. the policy a run starts from, so that distilling adversary
     # specialists does not cost the multi-robot manners; null: those rows carry no labels.
@@ -507,6 +511,17 @@ def validate_teacher(cfg: TrainConfig) -> None:
         fail("teacher.replay", t.replay, "an integer >= 1 (iterations of labelled samples kept)")
     if not isinstance(t.balance_kinds, bool):
         fail("teacher.balance_kinds", t.balance_kinds, "true or false")
+    if t.scene_share is not None:
+        if not (isinstance(t.scene_share, int | float) and not isinstance(t.scene_share, bool)):
+            fail("teacher.scene_share", t.scene_share, "a fraction in (0, 1) or null")
+        if not 0 < t.scene_share < 1:
+            fail("teacher.scene_share", t.scene_share, "(0, 1) (of each replay minibatch) or null")
+        if not (t.balance_kinds and t.steps > 0 and t.scene is not None):
+            fail(
+                "teacher.scene_share",
+                t.scene_share,
+                "null unless teacher.balance_kinds, teacher.steps > 0 and teacher.scene are set",
+            )
     if t.steps > 0 and not t.names():
         fail("teacher.steps", t.steps, "0 unless teacher.controller or a teacher.routes entry is set")
     if t.mode == "imitate" and t.weight <= 0:

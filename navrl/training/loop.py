@@ -297,7 +297,9 @@ class Trainer:
                 samples = torch.cat([samples, self._labelled_samples(scene, SCENE_KIND_CODE)])
             self._replay.append(samples)
             t = cfg.teacher
-            stats |= self.learner.imitate(list(self._replay), t.steps, t.balance_kinds, self.generator)
+            stats |= self.learner.imitate(
+                list(self._replay), t.steps, t.balance_kinds, self.generator, t.scene_share
+            )
             stats["teacher_replay_samples"] = float(sum(part.shape[0] for part in self._replay))
         done = time.perf_counter()
         self.iteration += 1
@@ -486,7 +488,13 @@ class Trainer:
             self.export_policy(self.run_dir / "best_policy.pt")
         parts = "  ".join(f"{k.split('/')[1]} {val:.0%}" for k, val in scores.items() if k.endswith("rate"))
         if floor > 0 and not held:
-            parts += f"; a scene below scene_floor {floor:.0%}"
+            # One decimal: a scene at 97.8% prints as 98% above, the same as a 98% floor.
+            below = [
+                f"{layout} {scores[f'validation/{layout}/success_rate']:.1%}"
+                for layout in self.validator.scenes
+                if scores[f"validation/{layout}/success_rate"] < floor
+            ]
+            parts += f"; below scene_floor {floor:.1%}: {', '.join(below)}"
         tqdm.write(
             f"navrl-train: iteration {self.iteration}: validation {score:.1%} ({parts}); "
             f"best {self.best['score']:.1%} at iteration {self.best['iteration']}"

@@ -20,7 +20,7 @@ from torch import Tensor, nn
 from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
-from navrl.config.schema import PARADIGMS, POOL_CODE_BASE
+from navrl.config.schema import PARADIGMS, POOL_CODE_BASE, SCENE_KIND_CODE
 from navrl.config.train_schema import AlgoConfig
 from navrl.models.adversary import PerParadigm
 
@@ -107,10 +107,21 @@ def _make_learner(
 
 
 def balanced_indices(
-    groups: list[torch.Tensor], size: int, generator: torch.Generator | None = None
+    groups: list[torch.Tensor],
+    size: int,
+    generator: torch.Generator | None = None,
+    first_share: float | None = None,
 ) -> torch.Tensor:
     """``size`` sample indices drawn with replacement, (nearly) the same number from each of
-    ``groups`` (index tensors; the remainder from the first ones); ``[size]``."""
+    ``groups`` (index tensors; the remainder from the first ones); with ``first_share`` the first
+    group gets that fraction of ``size`` (rounded) and the others split the rest; ``[size]``."""
+    if first_share is not None and len(groups) > 1 and groups[0].numel() > 0:
+        first = round(size * first_share)
+        rest = [g for g in groups[1:] if g.numel() > 0]
+        if not rest:
+            return balanced_indices(groups[:1], size, generator)
+        head = groups[0][torch.randint(groups[0].numel(), (first,), generator=generator)]
+        return torch.cat([head, balanced_indices(rest, size - first, generator)])
     groups = [g for g in groups if g.numel() > 0]
     share, extra = divmod(size, len(groups))
     picks = [
@@ -450,12 +461,15 @@ class PPOLearner:
         steps: int,
         balance_kinds: bool = False,
         generator: torch.Generator | None = None,
+        scene_share: float | None = None,
     ) -> dict[str, float]:
         """``steps`` minibatches (``algo.minibatch_size``) of the navigator actor's imitation loss
         alone, times ``teacher_weight``, on ``replay`` ``[S]`` (labelled samples of past iterations:
         DAgger's aggregated set; or its parts, one per iteration, read in place), drawn with
         replacement; with ``balance_kinds`` each minibatch draws every ``("state", "opponent")``
-        kind present equally often. Returns the mean loss."""
+        kind present equally often, or, with ``scene_share``, the scene rows' samples
+        (``SCENE_KIND_CODE``) that fraction of it and the other kinds equal parts of the rest.
+        Returns the mean loss."""
         learner = self.learners["navigator"]
         parts = [replay] if isinstance(replay, TensorDictBase) else list(replay)
         sizes = [part.shape[0] for part in parts]
@@ -468,12 +482,18 @@ class PPOLearner:
         if all(code is not None for code in codes):  # none: every row's adversaries are the learned ones
             code = torch.cat([c.reshape(n).cpu() for c, n in zip(codes, sizes, strict=True)])
             code = code.clamp_max(POOL_CODE_BASE)
-            groups = [(code == c).nonzero().squeeze(-1) for c in code.unique().tolist()]
+            kinds = code.unique().tolist()
+            if scene_share is not None and SCENE_KIND_CODE in kinds:
+                kinds.remove(SCENE_KIND_CODE)
+                kinds.insert(0, SCENE_KIND_CODE)  # balanced_indices' first group takes scene_share
+            else:
+                scene_share = None
+            groups = [(code == c).nonzero().squeeze(-1) for c in kinds]
         offsets = torch.tensor([0, *sizes]).cumsum(0)
         actor_params = [p for p in learner.actor.parameters() if p.requires_grad]
         total, taken = 0.0, 0
         for _ in range(steps):
-            idx = balanced_indices(groups, size, generator)
+            idx = balanced_indices(groups, size, generator, scene_share)
             part_of = torch.searchsorted(offsets, idx, right=True) - 1
             batch = torch.cat(
                 [parts[p][idx[part_of == p] - offsets[p]] for p in part_of.unique().tolist()]

@@ -339,6 +339,65 @@ def test_balanced_indices_draw_each_group_equally():
     assert idx.numel() == 8 and int(idx.max()) < 5
 
 
+def test_balanced_indices_give_the_first_group_its_share():
+    generator = torch.Generator().manual_seed(0)
+    groups = [torch.arange(0, 10), torch.arange(10, 1000), torch.arange(1000, 1003)]
+    idx = balanced_indices(groups, 200, generator, first_share=0.4)
+    counts = [int(((idx >= g.min()) & (idx <= g.max())).sum()) for g in groups]
+    assert counts == [80, 60, 60]
+    # With no other group left, the first takes the whole minibatch.
+    idx = balanced_indices([torch.arange(5), torch.arange(0)], 8, generator, first_share=0.25)
+    assert idx.numel() == 8 and int(idx.max()) < 5
+
+
+@pytest.mark.parametrize("scene_share", [None, 0.6])
+def test_imitate_gives_the_scene_samples_their_share(tmp_path, scene_share):
+    from navrl.config.schema import SCENE_KIND_CODE
+
+    cfg = tiny_config("teacher.controller=constant", "teacher.steps=1")
+    trainer = Trainer(cfg, tmp_path, teacher=ConstantTeacher())
+    data = flatten_batch(_one_batch(trainer))
+    trainer.learner.teacher_weight = 1.0
+    trainer._label_with_teacher(data)
+    samples = trainer._labelled_samples(data)[:90]
+    # 60 samples of kind 0, 20 of kind 3 and 10 scene samples.
+    code = torch.zeros(90, 1, dtype=samples.get(("state", "opponent")).dtype)
+    code[60:80] = 3
+    code[80:] = SCENE_KIND_CODE
+    samples.set(("state", "opponent"), code)
+    seen = []
+    original = PPOLearner.imitation_loss
+
+    def spy(actor_, batch):
+        seen.append(batch.get(("state", "opponent")).reshape(-1))
+        return original(actor_, batch)
+
+    trainer.learner.imitation_loss = spy
+    trainer.learner.imitate(samples, 20, True, torch.Generator().manual_seed(0), scene_share)
+    seen = torch.cat(seen)
+    scene = float((seen == SCENE_KIND_CODE).float().mean())
+    kind3 = float((seen == 3).float().mean())
+    if scene_share is None:
+        assert scene == pytest.approx(1 / 3, abs=0.02) and kind3 == pytest.approx(1 / 3, abs=0.02)
+    else:
+        assert scene == pytest.approx(0.6, abs=0.02) and kind3 == pytest.approx(0.2, abs=0.02)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "match"),
+    [
+        (("teacher.scene_share=1.0",), r"teacher\.scene_share=1\.0.*\(0, 1\)"),
+        (
+            ("teacher.scene_share=0.3", "teacher.balance_kinds=false"),
+            r"teacher\.scene_share=0\.3.*balance_kinds",
+        ),
+    ],
+)
+def test_scene_share_is_validated(overrides, match):
+    with pytest.raises(ConfigError, match=match):
+        tiny_config(*SCENE, "teacher.steps=2", "teacher.balance_kinds=true", *overrides)
+
+
 @pytest.mark.parametrize("balance", [False, True])
 def test_imitate_balances_the_opponent_kinds_on_request(tmp_path, balance):
     cfg = tiny_config("teacher.controller=constant", "teacher.steps=1")

@@ -160,7 +160,7 @@ class _ScriptedScores:
 
 
 @pytest.mark.parametrize(("floor", "kept"), [(0.0, 1), (0.9, 2), (1.0, 1)])
-def test_scene_floor_ranks_iterations_that_hold_their_scenes_first(tmp_path, floor, kept):
+def test_scene_floor_ranks_iterations_that_hold_their_scenes_first(tmp_path, capsys, floor, kept):
     cfg = tiny_config("validation.every=1", "validation.start_tau=0", f"validation.scene_floor={floor}")
     trainer = Trainer(cfg, tmp_path)
     # Iteration 1 scores best but loses circle, 2 alone holds 90% of it, 3 is between them. With
@@ -173,6 +173,10 @@ def test_scene_floor_ranks_iterations_that_hold_their_scenes_first(tmp_path, flo
     assert trainer.best["iteration"] == kept
     assert trainer.best["scene_floor_held"] == (floor < 1.0)
     assert load_checkpoint(tmp_path / "checkpoints" / "best.pt")["iteration"] == kept
+    # The scene under the floor is named with a decimal (rounded, 95% and a 95% floor look alike).
+    said = capsys.readouterr()
+    if floor == 0.9:
+        assert "below scene_floor 90.0%: circle 50.0%" in said.out + said.err
 
 
 def test_validation_does_not_change_what_is_trained(tmp_path):
