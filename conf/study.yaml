@@ -49,6 +49,7 @@ suite:
   only: []                  # set names to run (empty: all)
   recipes: {}               # recipe -> its seeds: +suite.recipes.pool=[a.pt,b.pt,c.pt] (seeds resampled)
   from_results: []          # saved robust.json files: score their cells instead of running any
+  rename: {}                # label -> the name its rows show: +suite.rename.floor_s1=navrl_robust_dagger
   sets:
     # (a) co-trained adversaries of the policies shipped in December 2026, at the paper's literal
     # tau = 1 (1.5 m/s). Pinned copies (navrl/pretrained/suite/): re-shipping navrl_discrete & co.

@@ -178,6 +178,9 @@ class SuiteConfig:
     # cells of the labels named in `controllers` are joined over them (a suite run in `only` parts);
     # where two files hold the same (set, scenario) cell of a label, the first file's is kept.
     from_results: list[str] = field(default_factory=list)
+    # Label -> the name its rows carry in the tables, the figure and robust.json, e.g. a run's
+    # file stem -> the name it ships as (``+suite.rename.floor_s1=navrl_robust_dagger``).
+    rename: dict[str, str] = field(default_factory=dict)
 
     @property
     def selected(self) -> list[AdversarySet]:
@@ -264,6 +267,9 @@ def validate_study(cfg: StudyConfig) -> StudyConfig:
         missing = [p for p in cfg.suite.from_results if not Path(p).is_file()]
         if missing:
             fail("suite.from_results", missing, "robust.json files written by navrl-study robust")
+        for old, new in cfg.suite.rename.items():  # the keys are checked against the labels at run time
+            if not isinstance(new, str) or not new.strip():
+                fail(f"suite.rename.{old}", new, "a non-empty name for that label's rows")
         for name, members in cfg.suite.recipes.items():
             outside = [m for m in members if m not in cfg.controllers]
             if len(members) < 2 or len(set(members)) != len(members) or outside:

@@ -141,6 +141,19 @@ def unique_labels(controllers: list[str]) -> dict[str, str]:
     }
 
 
+def renamed_labels(labels: dict[str, str], rename: dict[str, str]) -> dict[str, str]:
+    """Controller -> the name its rows carry: its label, or ``suite.rename``'s name for it."""
+    unknown = sorted(set(rename) - set(labels.values()))
+    if unknown:
+        raise ConfigError(
+            f"suite.rename: {unknown} name no controller's label (labels: {sorted(labels.values())})"
+        )
+    shown = {c: rename.get(name, name) for c, name in labels.items()}
+    if len(set(shown.values())) != len(shown):
+        raise ConfigError(f"suite.rename: two rows would share a name ({sorted(shown.values())})")
+    return shown
+
+
 def run_cells(study: StudyConfig, cache_dir: Path, progress: bool = True) -> list[dict[str, Any]]:
     """Every (set, scenario, controller) cell's record, from the cache where it holds one."""
     cache_dir.mkdir(parents=True, exist_ok=True)
@@ -423,9 +436,12 @@ def run_robust(study: StudyConfig, run_dir: str | Path, progress: bool = True) -
     else:
         cache = Path(study.suite.cache_dir) if study.suite.cache_dir else run_dir / "cells"
         records = run_cells(study, cache, progress)
-    score_rows = scores(records, study.ci_level)
     labels = unique_labels(list(study.controllers))
-    recipes = {name: [labels[m] for m in members] for name, members in study.suite.recipes.items()}
+    shown = renamed_labels(labels, study.suite.rename)
+    for r in records:
+        r["controller"] = study.suite.rename.get(r["controller"], r["controller"])
+    score_rows = scores(records, study.ci_level)
+    recipes = {name: [shown[m] for m in members] for name, members in study.suite.recipes.items()}
     recipe_rows = recipe_scores(records, recipes, study.ci_level) if recipes else []
     results = {"cells": records, "scores": score_rows} | ({"recipes": recipe_rows} if recipe_rows else {})
     (run_dir / JSON_NAME).write_text(json.dumps(json_safe(results), indent=2))

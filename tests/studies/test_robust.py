@@ -122,6 +122,7 @@ def test_recipes_must_name_two_listed_controllers():
         (SuiteConfig(sets=[AdversarySet(name="a", kind="weird")]), r"suite.sets\[0\].kind"),
         (SuiteConfig(sets=[AdversarySet(name="a", max_speed=-1.0)]), r"suite.sets\[0\].max_speed"),
         (SuiteConfig(sets=[AdversarySet(name="a", rho2={"chasing": 0.0})]), r"suite.sets\[0\].rho2.chasing"),
+        (SuiteConfig(sets=[AdversarySet(name="a")], rename={"orca": " "}), r"suite.rename.orca"),
     ],
 )
 def test_bad_suite_keys_name_the_key(suite, key):
@@ -189,6 +190,25 @@ def test_cli_runs_the_suite_and_reuses_cached_cells(tmp_path):
     assert again["recipes"] == data["recipes"]
     proc = _study(tmp_path / "run4", cache, ["nobody"], f"suite.from_results=[{saved}]")
     assert proc.returncode == 2 and "suite.from_results: no cells for ['nobody']" in proc.stderr
+    # Renamed, the rows (and the recipe's seeds) carry the new name; the numbers stay.
+    proc = _study(
+        tmp_path / "run5", tmp_path / "empty", ["tiny", "straight"], *extra, "+suite.rename.tiny=shipped"
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    renamed = json.loads((tmp_path / "run5" / "robust.json").read_text())
+    assert {s["controller"] for s in renamed["scores"]} == {"shipped", "straight"}
+    assert [s["mean_success"] for s in renamed["scores"]] == [s["mean_success"] for s in again["scores"]]
+    assert [r["per_seed"] for r in renamed["recipes"]] == [r["per_seed"] for r in data["recipes"]]
+    assert renamed["recipes"][0]["seeds"] == ["straight", "shipped"]
+    assert "| shipped |" in (tmp_path / "run5" / "robust.md").read_text()
+    proc = _study(
+        tmp_path / "run6",
+        tmp_path / "empty",
+        ["tiny"],
+        f"suite.from_results=[{saved}]",
+        "+suite.rename.tinny=x",
+    )
+    assert proc.returncode == 2 and "suite.rename: ['tinny'] name no controller's label" in proc.stderr
     assert (tmp_path / "run2" / "figures" / "robust.png").stat().st_size > 1000
     assert (tmp_path / "run2" / "robust.csv").read_text().count("\n") == 1 + len(cells)
 
