@@ -43,7 +43,10 @@ teacher:
     learned: navrl_robust_long
     walker: navrl_robust_long
     pool: navrl_robust_long
-  scene: navrl_robust_long
+  # The self-play rows' teacher: the pool seed 0 policy holds circle 99.7% where
+  # navrl_robust_long holds 98.6%, and the student keeps what its scene teacher has (session 35:
+  # circle 99.3-99.7% where navrl_robust_long's labels left it at 96.7-98.7%).
+  scene: docs/results/robust/policies/robust_pool_seed0_selected.pt
   weight: 1.0
   until: 1.0
   mode: imitate

@@ -224,4 +224,5 @@ teacher:
   steps: 100
   replay: 30
   balance_kinds: true
-  scene: navrl_robust_long
+  scene_share: null
+  scene: docs/results/robust/policies/robust_pool_seed0_selected.pt

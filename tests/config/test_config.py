@@ -162,7 +162,8 @@ def test_adaptive_clock_keys_are_validated_at_load():
 def test_robust_dagger_is_the_measured_distillation_command():
     """experiment=robust_dagger composes what session 33's dagger_dense run was given on the
     command line: dagger_scene's overrides (docs/results/robust/screens_s33/dagger_scene/run/
-    overrides.yaml) and the denser self-play rows, with session 34's ring crossings and floor."""
+    overrides.yaml) and the denser self-play rows, with session 34's ring crossings and floor and
+    session 35's scene teacher."""
     import dataclasses
     from pathlib import Path
 
@@ -176,9 +177,11 @@ def test_robust_dagger_is_the_measured_distillation_command():
     dense = ["scene_rows.envs=16", "scene_rows.navigators=8", "scene_rows.wall_margin=5.0"]
     # Session 34's additions: ring crossings in the self-play rows, a scene floor on selection.
     rings = ["scene_rows.ring_share=0.5", "validation.every=10", "validation.scene_floor=0.98"]
-    by_hand = to_train_config(load("train.yaml", [*overrides, *dense, *rings, "seed=0"]))
+    # Session 35's: the self-play rows labelled by the policy that holds circle 99.7%.
+    scene = ["teacher.scene=docs/results/robust/policies/robust_pool_seed0_selected.pt"]
+    by_hand = to_train_config(load("train.yaml", [*overrides, *dense, *rings, *scene, "seed=0"]))
     experiment = to_train_config(load("train.yaml", ["experiment=robust_dagger", "seed=0"]))
-    assert experiment.teacher.mode == "imitate" and experiment.teacher.scene == "navrl_robust_long"
+    assert experiment.teacher.mode == "imitate" and (root / experiment.teacher.scene).is_file()
     assert dataclasses.replace(experiment, name=by_hand.name) == by_hand
     for name in experiment.teacher.routes.values():
         assert name is None or name == "navrl_robust_long" or (root / name).is_file()

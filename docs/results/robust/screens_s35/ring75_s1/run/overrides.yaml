@@ -1,0 +1,3 @@
+- experiment=robust_dagger
+- seed=1
+- scene_rows.ring_share=0.75

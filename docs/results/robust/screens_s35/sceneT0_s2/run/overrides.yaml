@@ -1,0 +1,3 @@
+- experiment=robust_dagger
+- seed=2
+- teacher.scene=docs/results/robust/policies/robust_pool_seed0_selected.pt
