@@ -4,14 +4,15 @@
 # at tau 1, in which the protagonist's actor learns only by aggregated DAgger. The rows against
 # each scripted strategy are labelled by that strategy's specialist (a fine-tune of
 # navrl_robust_long that met only it, docs/results/robust/policies/robust_spec_*.pt), every other
-# row, and every robot of the self-play rows, by navrl_robust_long; after each PPO update (its
-# critic and the adversaries still learn) the actor takes 100 minibatches from the labels of the
-# last 30 iterations, every kind drawn equally. The self-play rows are denser than robust_long's
-# (16 envs of 8 robots in a 10 m square) so that the multi-robot manners are taught there too.
-# Half the self-play episodes are ring crossings, and selection keeps the best-scored validated
-# iteration whose swap6 and circle hold 98% (session 34). ~23 min on 2 cores. Seeds 0 / 1 / 2:
-# suite 46.1 / 46.5 / 46.5% (navrl_robust_long 43.7% on the same cells), swap6 98.5 / 99.7 /
-# 97.3%, circle 98.7 / 96.7 / 98.2%; seed 1 ships as navrl_robust_dagger.
+# row by navrl_robust_long, and every robot of the self-play rows by robust_pool_seed0_selected;
+# after each PPO update (its critic and the adversaries still learn) the actor takes 100
+# minibatches from the labels of the last 30 iterations, every kind drawn equally. The self-play
+# rows are denser than robust_long's (16 envs of 8 robots in a 10 m square) so that the
+# multi-robot manners are taught there too. Half the self-play episodes are ring crossings, and
+# selection keeps the best-scored validated iteration whose swap6 and circle hold 98% (session
+# 34). ~18-20 min on 2 cores. Seeds 0 / 1 / 2 (session 35): suite 45.9 / 46.2 / 46.7%
+# (navrl_robust_long 43.7% on the same cells), swap6 98.1 / 99.0 / 99.0%, circle 99.3 / 99.7 /
+# 99.2%; seed 1 ships as navrl_robust_dagger.
 # Paths are relative to the repository root (run it from there):
 #   navrl-train experiment=robust_dagger seed=1
 defaults:

@@ -68,7 +68,7 @@ env:
     arrive_gain: 1.5
     post_tolerance: 0.15
 controllers:
-- floor_s1
+- sceneT0_s1
 - robust_pool_seed2_selected
 - drlmaca_s0_last
 - cadrl
@@ -262,11 +262,11 @@ suite:
   cache_dir: null
   recipes: {}
   from_results:
-  - docs/results/robust/screens_s34/floor_s1/robust.json
+  - docs/results/robust/screens_s35/sceneT0_s1/robust.json
   - docs/results/robust/pool_seed2/robust.json
   - docs/results/robust/drlmaca_retrained/robust.json
   - docs/results/robust/robust.json
   rename:
-    floor_s1: navrl_robust_dagger
+    sceneT0_s1: navrl_robust_dagger
     robust_pool_seed2_selected: navrl_robust_long
     drlmaca_s0_last: drlmaca_retrained
