@@ -377,10 +377,12 @@ def test_imitate_gives_the_scene_samples_their_share(tmp_path, scene_share):
     seen = torch.cat(seen)
     scene = float((seen == SCENE_KIND_CODE).float().mean())
     kind3 = float((seen == 3).float().mean())
+    # Each minibatch splits whole samples: a share is exact to one sample of the minibatch.
+    one = 1 / (seen.numel() / 20) + 1e-9
     if scene_share is None:
-        assert scene == pytest.approx(1 / 3, abs=0.02) and kind3 == pytest.approx(1 / 3, abs=0.02)
+        assert scene == pytest.approx(1 / 3, abs=one) and kind3 == pytest.approx(1 / 3, abs=one)
     else:
-        assert scene == pytest.approx(0.6, abs=0.02) and kind3 == pytest.approx(0.2, abs=0.02)
+        assert scene == pytest.approx(0.6, abs=one) and kind3 == pytest.approx(0.2, abs=one)
 
 
 @pytest.mark.parametrize(
