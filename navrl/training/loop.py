@@ -475,7 +475,9 @@ class Trainer:
             for key, value in scores.items():
                 logger.log_scalar(key, float(value), step=self.iteration)
         floor = self.cfg.validation.scene_floor
-        held = all(scores[f"validation/{layout}/success_rate"] >= floor for layout in self.validator.scenes)
+        scenes = self.validator.scenes
+        scene_rates = {layout: scores[f"validation/{layout}/success_rate"] for layout in scenes}
+        held = all(rate >= floor for rate in scene_rates.values())
         # A tie goes to the later snapshot: equally scored, it has trained longer (a robots-only
         # run can validate 100% at several iterations; the last of them drove faster in session 11).
         # A best from before scene_floor existed held it (the score alone ranked it).
@@ -489,11 +491,7 @@ class Trainer:
         parts = "  ".join(f"{k.split('/')[1]} {val:.0%}" for k, val in scores.items() if k.endswith("rate"))
         if floor > 0 and not held:
             # One decimal: a scene at 97.8% prints as 98% above, the same as a 98% floor.
-            below = [
-                f"{layout} {scores[f'validation/{layout}/success_rate']:.1%}"
-                for layout in self.validator.scenes
-                if scores[f"validation/{layout}/success_rate"] < floor
-            ]
+            below = [f"{layout} {rate:.1%}" for layout, rate in scene_rates.items() if rate < floor]
             parts += f"; below scene_floor {floor:.1%}: {', '.join(below)}"
         tqdm.write(
             f"navrl-train: iteration {self.iteration}: validation {score:.1%} ({parts}); "

@@ -350,20 +350,16 @@ def test_balanced_indices_give_the_first_group_its_share():
     assert idx.numel() == 8 and int(idx.max()) < 5
 
 
-@pytest.mark.parametrize("scene_share", [None, 0.6])
-def test_imitate_gives_the_scene_samples_their_share(tmp_path, scene_share):
-    from navrl.config.schema import SCENE_KIND_CODE
-
+def _kinds_drawn(tmp_path, kinds: list[int], balance: bool, scene_share: float | None = None) -> torch.Tensor:
+    """The ("state", "opponent") codes of every sample 20 replay minibatches drew, from labelled
+    samples whose codes are ``kinds`` (one per sample)."""
     cfg = tiny_config("teacher.controller=constant", "teacher.steps=1")
     trainer = Trainer(cfg, tmp_path, teacher=ConstantTeacher())
     data = flatten_batch(_one_batch(trainer))
     trainer.learner.teacher_weight = 1.0
     trainer._label_with_teacher(data)
-    samples = trainer._labelled_samples(data)[:90]
-    # 60 samples of kind 0, 20 of kind 3 and 10 scene samples.
-    code = torch.zeros(90, 1, dtype=samples.get(("state", "opponent")).dtype)
-    code[60:80] = 3
-    code[80:] = SCENE_KIND_CODE
+    samples = trainer._labelled_samples(data)[: len(kinds)]
+    code = torch.tensor(kinds, dtype=samples.get(("state", "opponent")).dtype).reshape(-1, 1)
     samples.set(("state", "opponent"), code)
     seen = []
     original = PPOLearner.imitation_loss
@@ -373,8 +369,16 @@ def test_imitate_gives_the_scene_samples_their_share(tmp_path, scene_share):
         return original(actor_, batch)
 
     trainer.learner.imitation_loss = spy
-    trainer.learner.imitate(samples, 20, True, torch.Generator().manual_seed(0), scene_share)
-    seen = torch.cat(seen)
+    trainer.learner.imitate(samples, 20, balance, torch.Generator().manual_seed(0), scene_share)
+    return torch.cat(seen)
+
+
+@pytest.mark.parametrize("scene_share", [None, 0.6])
+def test_imitate_gives_the_scene_samples_their_share(tmp_path, scene_share):
+    from navrl.config.schema import SCENE_KIND_CODE
+
+    # 60 samples of kind 0, 20 of kind 3 and 10 scene samples.
+    seen = _kinds_drawn(tmp_path, [0] * 60 + [3] * 20 + [SCENE_KIND_CODE] * 10, True, scene_share)
     scene = float((seen == SCENE_KIND_CODE).float().mean())
     kind3 = float((seen == 3).float().mean())
     # Each minibatch splits whole samples: a share is exact to one sample of the minibatch.
@@ -402,26 +406,8 @@ def test_scene_share_is_validated(overrides, match):
 
 @pytest.mark.parametrize("balance", [False, True])
 def test_imitate_balances_the_opponent_kinds_on_request(tmp_path, balance):
-    cfg = tiny_config("teacher.controller=constant", "teacher.steps=1")
-    trainer = Trainer(cfg, tmp_path, teacher=ConstantTeacher())
-    data = flatten_batch(_one_batch(trainer))
-    trainer.learner.teacher_weight = 1.0
-    trainer._label_with_teacher(data)
-    samples = trainer._labelled_samples(data)[:64]
     # 60 samples of kind 0 and 4 of kind 3 (a scripted strategy): balanced draws see kind 3 half the time.
-    code = torch.zeros(64, 1, dtype=samples.get(("state", "opponent")).dtype)
-    code[60:] = 3
-    samples.set(("state", "opponent"), code)
-    seen = []
-    original = PPOLearner.imitation_loss
-
-    def spy(actor_, batch):
-        seen.append(batch.get(("state", "opponent")).reshape(-1))
-        return original(actor_, batch)
-
-    trainer.learner.imitation_loss = spy
-    trainer.learner.imitate(samples, 20, balance, torch.Generator().manual_seed(0))
-    share = float((torch.cat(seen) == 3).float().mean())
+    share = float((_kinds_drawn(tmp_path, [0] * 60 + [3] * 4, balance) == 3).float().mean())
     if balance:
         assert share == pytest.approx(0.5, abs=0.02)
     else:
