@@ -121,6 +121,12 @@ class EpisodeTracker:
         """bool ``[B, K]``: robots with an outcome."""
         return self.outcome != RUNNING
 
+    def extra_time(self, goal_radius: float, v_ref: float) -> Tensor:
+        """Travel time (s) beyond the straight-line bound ``max(d - goal_radius, 0) / v_ref`` of
+        every robot ``[B, K]`` (navrl-eval's extra time, navrl/evaluation/metrics.py)."""
+        bound = (self.straight - goal_radius).clamp_min(0.0) / v_ref
+        return self.steps.to(self.straight.dtype) * self.dt - bound
+
     def records(self, scored: Tensor | None = None) -> EpisodeRecords:
         """Records of the robots in ``scored [K]`` (all by default); robots still running count as
         timeouts (the loop stopped at the time limit)."""

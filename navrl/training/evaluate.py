@@ -23,9 +23,10 @@ def run_episodes(
     num_envs: int,
     seed: int,
     start_jitter: float = 0.0,
-) -> tuple[torch.Tensor, NavigationGame]:
+) -> tuple[torch.Tensor, NavigationGame, EpisodeTracker]:
     """One seeded episode per row of ``num_envs`` rows: the outcome code of every robot ``[B, K]``
-    (navrl/game/outcomes.py; robots still driving at the time limit count as TIMEOUT) and the env.
+    (navrl/game/outcomes.py; robots still driving at the time limit count as TIMEOUT), the env and
+    the tracker that counted them (travel times, paths).
     ``start_jitter`` (m): seeded uniform noise on every start (see :func:`jittered_starts`)."""
     scenario = dataclasses.replace(game.scenario, tau=float(tau))
     # Training's per-row draws (scripted or pooled opponents, tau rehearsal) stay out: every row
@@ -64,7 +65,7 @@ def run_episodes(
             break
         td = step_mdp(stepped)
     # Robots still running when the loop stops (the time limit) count as timeouts, as in navrl-eval.
-    return tracker.outcome.masked_fill(tracker.outcome == RUNNING, TIMEOUT), env
+    return tracker.outcome.masked_fill(tracker.outcome == RUNNING, TIMEOUT), env, tracker
 
 
 def evaluate_policy(
@@ -78,7 +79,7 @@ def evaluate_policy(
     """Success / collision / timeout rates of ``navigator`` (deterministic) against ``adversary``
     (sampled) at ``tau``, ``episodes_per_paradigm`` episodes for each paradigm of the scenario."""
     n_paradigms = len(game.scenario.paradigms) if game.scenario.layout == "adversarial" else 1
-    outcome, env = run_episodes(game, navigator, adversary, tau, episodes_per_paradigm * n_paradigms, seed)
+    outcome, env, _ = run_episodes(game, navigator, adversary, tau, episodes_per_paradigm * n_paradigms, seed)
     rate = {code: (outcome == code).float() for code in (SUCCESS, COLLISION, TIMEOUT, ABORTED)}
     out = {
         "success_rate": float(rate[SUCCESS].mean()),

@@ -488,7 +488,11 @@ class Trainer:
             self.best = {"iteration": self.iteration, "score": score, "tau": tau, "scene_floor_held": held}
             self.save(self.run_dir / "checkpoints" / "best.pt")
             self.export_policy(self.run_dir / "best_policy.pt")
-        parts = "  ".join(f"{k.split('/')[1]} {val:.0%}" for k, val in scores.items() if k.endswith("rate"))
+        parts = "  ".join(
+            f"{k.split('/')[1]} {val:.0%}" + self._extra_time_note(scores, k.split("/")[1])
+            for k, val in scores.items()
+            if k.endswith("rate")
+        )
         if floor > 0 and not held:
             # One decimal: a scene at 97.8% prints as 98% above, the same as a 98% floor.
             below = [f"{layout} {rate:.1%}" for layout, rate in scene_rates.items() if rate < floor]
@@ -499,6 +503,12 @@ class Trainer:
             if self.best
             else f"navrl-train: iteration {self.iteration}: validation {score:.1%} ({parts})"
         )
+
+    @staticmethod
+    def _extra_time_note(scores: dict[str, float], entry: str) -> str:
+        """`` +2.7 s`` after a scene's rate in the validation line (its extra time), else ``""``."""
+        extra = scores.get(f"validation/{entry}/extra_time")
+        return f" {extra:+.1f} s" if extra is not None and math.isfinite(extra) else ""
 
     def interrupted_summary(self, wall_s: float, signal_name: str) -> dict[str, Any]:
         """What a run stopped by a signal reports: counters, the checkpoint to resume from."""

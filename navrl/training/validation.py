@@ -14,6 +14,7 @@ with validation trains exactly the weights of the same run without it.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import torch
 from tensordict import TensorDictBase
@@ -71,7 +72,8 @@ class Validator:
     def __call__(
         self, navigator: TensorDictModuleBase, adversary: TensorDictModuleBase | None
     ) -> dict[str, float]:
-        """``{"validation/<entry>/success_rate": ..., "validation/score": mean}`` (rates in [0, 1])."""
+        """``{"validation/<entry>/success_rate": ..., "validation/score": mean}`` (rates in [0, 1]),
+        and each scene's ``"validation/<layout>/extra_time"`` (s, mean over the robots that arrived)."""
         cfg, out = self.cfg, {}
         opponents = [o for o in cfg.opponents if o != "learned" or adversary is not None]
         with torch.random.fork_rng(devices=[]):
@@ -81,15 +83,20 @@ class Validator:
                 rows = cfg.episodes * n_paradigms * len(opponents)
                 index = (torch.arange(rows) // n_paradigms) % len(opponents)
                 driver = RowOpponents(self.scripted_game, opponents, index, adversary)
-                outcome, _ = run_episodes(self.scripted_game, navigator, driver, 1.0, rows, cfg.seed)
+                outcome, _, _ = run_episodes(self.scripted_game, navigator, driver, 1.0, rows, cfg.seed)
                 success = (outcome[:, 0] == SUCCESS).float()
                 for i, name in enumerate(opponents):
                     out[f"validation/vs_{name}/success_rate"] = float(success[index == i].mean())
             for layout, game in self.scenes.items():
-                outcome, _ = run_episodes(
+                outcome, _, tracker = run_episodes(
                     game, navigator, None, 1.0, cfg.scene_episodes, cfg.seed, cfg.scene_jitter
                 )
-                out[f"validation/{layout}/success_rate"] = float((outcome == SUCCESS).float().mean())
+                success = outcome == SUCCESS
+                out[f"validation/{layout}/success_rate"] = float(success.float().mean())
+                # Among the robots that arrived (navrl-eval's extra time, v_ref = the robot's v_max).
+                extra = tracker.extra_time(game.env.rewards.goal_radius, game.env.limits.navigator_v_max)
+                arrived = float(extra[success].mean()) if success.any() else math.nan
+                out[f"validation/{layout}/extra_time"] = arrived
         rates = [v for k, v in out.items() if k.endswith("/success_rate")]
         out["validation/score"] = sum(rates) / len(rates) if rates else float("nan")
         return out

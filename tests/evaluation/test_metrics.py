@@ -78,6 +78,13 @@ def test_tracker_records_hand_built_trajectories():
     )
 
 
+def test_tracker_extra_time_is_the_summary_formula_on_the_live_tensors():
+    # navrl-train's validation reads it from the tracker: travel time - max(d - r, 0) / v_ref.
+    extra = _four_rows().extra_time(goal_radius=0.5, v_ref=2.0)[:, 0]
+    bounds = [math.hypot(3, 8.4) - 0.5, 2.5, 3.5, 1.5]
+    assert extra.tolist() == approx([t - b / 2.0 for t, b in zip([10.0, 5.0, 10.0, 5.0], bounds)])
+
+
 def test_summary_over_hand_built_records():
     out = summarize(_four_rows().records(), goal_radius=0.5, v_ref=1.0, bootstrap_samples=200)
     for name in ("success_rate", "collision_rate", "timeout_rate", "aborted_rate"):

@@ -57,6 +57,6 @@ def test_training_draws_stay_out_of_the_evaluation():
 
     draws = ["env.opponents.tau_rehearsal=1.0", "env.opponents.scripted_fraction=0.5"]
     game = _game("mixed", "env.max_steps=5", *draws, "env.opponents.pool_fraction=0.5")
-    _, env = run_episodes(game, straight_controller(), _still_adversaries(), 0.9, 32, seed=1)
+    _, env, _ = run_episodes(game, straight_controller(), _still_adversaries(), 0.9, 32, seed=1)
     assert torch.all(env._tau_active == 0.9) and torch.all(env._opponent == 0)
     assert env.cfg.env.opponents.tau_rehearsal == 0.0 and game.env.opponents.tau_rehearsal == 1.0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 
 import pytest
@@ -98,12 +99,22 @@ def test_a_parked_robot_scores_zero_and_straight_driving_scores_above_it():
         "validation/vs_still/success_rate",
         "validation/vs_pursuit/success_rate",
         "validation/circle/success_rate",
+        "validation/circle/extra_time",
         "validation/score",
     }
+    assert math.isnan(parked["validation/circle/extra_time"])  # no robot arrived: no extra time
     cfg = dataclasses.replace(cfg, opponents=["still"], scenes=[], episodes=8, time_limit=12.0)
     straight = Validator(cfg, _game())(straight_controller(), None)
     # Goals 4-5.5 m away at 1 m/s: driving straight arrives unless a standing adversary is in the way.
     assert straight["validation/score"] > 0.3
+    # Two robots with goals 4-5.5 m apart in a random scene mostly arrive, each at least as late
+    # as its straight-line bound at 1 m/s, and at most the scene's time limit.
+    cfg = dataclasses.replace(
+        cfg, opponents=[], scenes=["random"], scene_navigators=2, scene_episodes=8, scene_time_limit=12.0
+    )
+    scene = Validator(cfg, _game())(straight_controller(), None)
+    assert scene["validation/random/success_rate"] > 0.5
+    assert 0.0 <= scene["validation/random/extra_time"] < cfg.scene_time_limit
 
 
 def test_validation_is_seeded_and_leaves_the_training_rng_alone():
@@ -156,7 +167,11 @@ class _ScriptedScores:
 
     def __call__(self, navigator, adversary):
         score, circle = next(self.script)
-        return {"validation/circle/success_rate": circle, "validation/score": score}
+        return {
+            "validation/circle/success_rate": circle,
+            "validation/circle/extra_time": 2.5,
+            "validation/score": score,
+        }
 
 
 @pytest.mark.parametrize(("floor", "kept"), [(0.0, 1), (0.9, 2), (1.0, 1)])
@@ -177,6 +192,8 @@ def test_scene_floor_ranks_iterations_that_hold_their_scenes_first(tmp_path, cap
     said = capsys.readouterr()
     if floor == 0.9:
         assert "below scene_floor 90.0%: circle 50.0%" in said.out + said.err
+    # Each scene's extra time follows its rate.
+    assert "circle 50% +2.5 s" in said.out + said.err
 
 
 def test_validation_does_not_change_what_is_trained(tmp_path):
