@@ -40,6 +40,9 @@ validation:
   # An iteration whose every scene validates at >= scene_floor outranks any that does not; the
   # score decides within each group (0: off, the score alone).
   scene_floor: 0.0
+  # Within a group, a later iteration scoring >= the group's best - later_margin is kept instead
+  # (0: the best score; ties go to the later).
+  later_margin: 0.0
   time_limit: 25.0    # s, adversarial episodes (goals 4-5.5 m away)
   scene_time_limit: 60.0  # s, multi-robot scenes (swap6 crosses 16 m)
   seed: 31337

@@ -169,6 +169,10 @@ class ValidationConfig:
     # success rate outranks any that does not, and the score decides within each group (0: off,
     # the score alone), so that adversarial gains never buy a checkpoint that lost its manners.
     scene_floor: float = 0.0
+    # Within a floor group, a later iteration scoring at least the group's best score minus this
+    # is kept instead (0: the best score, ties to the later): snapshots 10 iterations apart differ
+    # by ~2 points from the slice's noise alone, and the later one has trained longer.
+    later_margin: float = 0.0
     time_limit: float = 25.0  # simulated seconds before an adversarial validation episode times out
     scene_time_limit: float = 60.0  # the same for the multi-robot scenes (as navrl-eval's time_limit)
     seed: int = 31337  # its own episodes: not the suite's, not the final evaluation's
@@ -635,6 +639,8 @@ def validate_validation(v: ValidationConfig, prefix: str = "validation") -> None
             fail(f"{prefix}.{key}", value, f"an integer >= {low}")
     if not 0 <= v.scene_floor <= 1:
         fail(f"{prefix}.scene_floor", v.scene_floor, "[0, 1] (a success rate; 0: off)")
+    if not 0 <= v.later_margin < 1:
+        fail(f"{prefix}.later_margin", v.later_margin, "[0, 1) (of the validation score; 0: off)")
     if not (math.isfinite(v.scene_jitter) and v.scene_jitter >= 0):
         fail(f"{prefix}.scene_jitter", v.scene_jitter, "[0, inf) m")
     for key in ("time_limit", "scene_time_limit"):

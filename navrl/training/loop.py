@@ -478,14 +478,15 @@ class Trainer:
         scenes = self.validator.scenes
         scene_rates = {layout: scores[f"validation/{layout}/success_rate"] for layout in scenes}
         held = all(rate >= floor for rate in scene_rates.values())
-        # A tie goes to the later snapshot: equally scored, it has trained longer (a robots-only
-        # run can validate 100% at several iterations; the last of them drove faster in session 11).
-        # A best from before scene_floor existed held it (the score alone ranked it).
-        rank = (held, score)
-        if math.isfinite(score) and (
-            self.best is None or rank >= (bool(self.best.get("scene_floor_held", True)), self.best["score"])
-        ):
-            self.best = {"iteration": self.iteration, "score": score, "tau": tau, "scene_floor_held": held}
+        if math.isfinite(score) and self._replaces_best(held, score):
+            top = score if self.best is None or held != self._best_held() else max(score, self._best_top())
+            self.best = {
+                "iteration": self.iteration,
+                "score": score,
+                "tau": tau,
+                "scene_floor_held": held,
+                "top_score": top,
+            }
             self.save(self.run_dir / "checkpoints" / "best.pt")
             self.export_policy(self.run_dir / "best_policy.pt")
         parts = "  ".join(
@@ -509,6 +510,26 @@ class Trainer:
         """`` +2.7 s`` after a scene's rate in the validation line (its extra time), else ``""``."""
         extra = scores.get(f"validation/{entry}/extra_time")
         return f" {extra:+.1f} s" if extra is not None and math.isfinite(extra) else ""
+
+    def _best_held(self) -> bool:
+        # A best from before scene_floor existed held it (the score alone ranked it).
+        return bool(self.best.get("scene_floor_held", True))
+
+    def _best_top(self) -> float:
+        # The highest score of the best's group so far (a best from before later_margin: its own).
+        return float(self.best.get("top_score", self.best["score"]))
+
+    def _replaces_best(self, held: bool, score: float) -> bool:
+        """Whether this validation (scene floor ``held``, ``score``) becomes the selected iteration:
+        holding the floor outranks not holding it; within a group, a score at least the group's top
+        minus ``validation.later_margin`` does, so that ties and near-ties go to the later snapshot
+        (it has trained longer: a robots-only run can validate 100% at several iterations and the
+        last of them drove faster in session 11)."""
+        if self.best is None:
+            return True
+        if held != self._best_held():
+            return held
+        return score >= self._best_top() - self.cfg.validation.later_margin
 
     def interrupted_summary(self, wall_s: float, signal_name: str) -> dict[str, Any]:
         """What a run stopped by a signal reports: counters, the checkpoint to resume from."""

@@ -48,6 +48,8 @@ def _parked():
         ("validation.episodes=0", "validation.episodes"),
         ("validation.scene_jitter=-0.1", "validation.scene_jitter"),
         ("validation.scene_floor=1.5", "validation.scene_floor"),
+        ("validation.later_margin=-0.01", "validation.later_margin"),
+        ("validation.later_margin=1", "validation.later_margin"),
         ("validation.time_limit=0", "validation.time_limit"),
         ("validation.scene_time_limit=-1", "validation.scene_time_limit"),
     ],
@@ -194,6 +196,29 @@ def test_scene_floor_ranks_iterations_that_hold_their_scenes_first(tmp_path, cap
         assert "below scene_floor 90.0%: circle 50.0%" in said.out + said.err
     # Each scene's extra time follows its rate.
     assert "circle 50% +2.5 s" in said.out + said.err
+
+
+@pytest.mark.parametrize(("margin", "kept"), [(0.0, 2), (0.02, 4), (0.05, 5)])
+def test_later_margin_keeps_a_later_iteration_within_it_of_the_best(tmp_path, margin, kept):
+    cfg = tiny_config(
+        "validation.every=1",
+        "validation.start_tau=0",
+        "validation.scene_floor=0.9",
+        f"validation.later_margin={margin}",
+    )
+    trainer = Trainer(cfg, tmp_path)
+    # Held scores 0.80, 0.82, 0.79, 0.805, 0.78; iteration 6 scores 0.9 but loses circle. Margin 0:
+    # the best (2); 0.02: the last within 0.80 of the top (4, not 5); 0.05: the last held (5), and
+    # the top stays 0.82, so iteration 5 is measured against 2 and not against 4.
+    trainer.validator = _ScriptedScores(
+        [(0.80, 0.95), (0.82, 0.95), (0.79, 0.95), (0.805, 0.95), (0.78, 0.95), (0.9, 0.5)]
+    )
+    for iteration in range(1, 7):
+        trainer.iteration = iteration
+        trainer.history.append({"iteration": iteration})
+        trainer._validate(None)
+    assert trainer.best["iteration"] == kept and trainer.best["top_score"] == pytest.approx(0.82)
+    assert load_checkpoint(tmp_path / "checkpoints" / "best.pt")["iteration"] == kept
 
 
 def test_validation_does_not_change_what_is_trained(tmp_path):
