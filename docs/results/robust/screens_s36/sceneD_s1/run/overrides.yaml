@@ -1,0 +1,3 @@
+- experiment=robust_dagger
+- seed=1
+- teacher.scene=drlmaca

@@ -1,0 +1,3 @@
+- experiment=robust_dagger
+- seed=2
+- teacher.scene=drlmaca
