@@ -1,0 +1,5 @@
+- experiment=robust_dagger
+- seed=1
+- init_from=null
+- model.lidar_fc=512
+- model.hidden=256
