@@ -20,6 +20,7 @@ resume: null
 # A shipped policy name or policy.pt whose actors start the run (fine-tuning); critics, optimisers,
 # tau and counters start fresh. resume wins where both are given.
 init_from: null
+init_actors: [navigator, adversary]  # which of init_from's actors load ([adversary]: a fresh navigator)
 threads: 0
 train_device: cpu  # models, GAE, losses; collector.device is where envs step ("auto": cuda if present)
 

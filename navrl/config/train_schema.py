@@ -298,6 +298,9 @@ class TrainConfig:
     # actor, and the adversary actor where the file has one; critics, optimisers, tau and counters
     # start fresh. With ``resume`` the checkpoint wins and this is not read.
     init_from: str | None = None
+    # Which of init_from's actors are loaded ("navigator", "adversary"): [adversary] starts a fresh
+    # (e.g. wider) navigator against the file's trained adversaries.
+    init_actors: list[str] = field(default_factory=lambda: ["navigator", "adversary"])
     threads: int = 0  # torch intra-op threads in the trainer; 0 keeps torch's default
     train_device: str = "cpu"  # where models, GAE and losses run ("auto": cuda when available)
 
@@ -490,6 +493,9 @@ def validate_train(cfg: TrainConfig) -> TrainConfig:
         fail("threads", cfg.threads, "an integer >= 0")
     if cfg.init_from is not None and (not isinstance(cfg.init_from, str) or not cfg.init_from.strip()):
         fail("init_from", cfg.init_from, "a shipped policy name or a policy .pt path, or null")
+    actors = list(cfg.init_actors) if isinstance(cfg.init_actors, (list, tuple)) else None
+    if not actors or len(set(actors)) != len(actors) or not set(actors) <= {"navigator", "adversary"}:
+        fail("init_actors", cfg.init_actors, "a non-empty list of distinct names from [navigator, adversary]")
     validate_validation(cfg.validation)
     validate_scene_rows(cfg)
     validate_pool(cfg)

@@ -637,20 +637,20 @@ class Trainer:
             )
 
     def _init_actors(self, source: str) -> list[str]:
-        """Loads the actors of a shipped name or policy file into this run's actors (``init_from``);
-        returns the names loaded. Raises CheckpointError when the file is unusable, holds no actor
-        this run trains, or its actors do not fit this run's env and model."""
+        """Loads the actors of a shipped name or policy file into this run's actors (``init_from``;
+        only those ``init_actors`` names); returns the names loaded. Raises CheckpointError when
+        the file is unusable, holds none of those actors, or they do not fit this run's env and
+        model."""
         from navrl.training.pretrained import policy_file
 
         states = load_checkpoint(policy_file(source)).get("modules", {})
-        wanted = {
-            name: module
-            for name, module in self.modules.items()
-            if name in ("navigator_actor", "adversary_actor") and name in states
-        }
+        chosen = {f"{group}_actor" for group in self.cfg.init_actors}
+        wanted = {name: module for name, module in self.modules.items() if name in chosen and name in states}
         if not wanted:
-            trained = [n for n in self.modules if n.endswith("_actor")]
-            raise CheckpointError(f"init_from {source!r} holds none of this run's actors {trained}")
+            trained = [n for n in self.modules if n in chosen]
+            raise CheckpointError(
+                f"init_from {source!r} holds none of this run's actors that init_actors names {trained}"
+            )
         load_modules(wanted, states, f"init_from {source}")
         return list(wanted)
 

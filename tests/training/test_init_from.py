@@ -57,6 +57,34 @@ def test_init_from_a_navigator_only_file_keeps_the_fresh_adversary(tmp_path):
         assert torch.equal(a, b)
 
 
+def test_init_actors_adversary_starts_a_fresh_wider_navigator_against_the_files_adversaries(tmp_path):
+    source, path = _perturbed_policy(tmp_path)
+    # The navigator's width no longer matches the file's: only the adversary is loaded.
+    wide = ("model.lidar_fc=64", "model.hidden=48")
+    fresh = Trainer(tiny_config("iterations=1", *wide), tmp_path / "fresh")
+    run = Trainer(
+        tiny_config("iterations=1", *wide, f"init_from={path}", "init_actors=[adversary]"), tmp_path / "run"
+    )
+    assert run.initialised_from == ["adversary_actor"]
+    for a, b in zip(
+        run.modules["adversary_actor"].parameters(), source.modules["adversary_actor"].parameters()
+    ):
+        assert torch.equal(a, b)
+    for a, b in zip(
+        run.modules["navigator_actor"].parameters(), fresh.modules["navigator_actor"].parameters()
+    ):
+        assert torch.equal(a, b)
+    # Without init_actors the wider navigator does not fit the file's.
+    with pytest.raises(CheckpointError):
+        Trainer(tiny_config("iterations=1", *wide, f"init_from={path}"), tmp_path / "both")
+
+
+@pytest.mark.parametrize("value", ["[]", "[navigator,navigator]", "[critic]"])
+def test_bad_init_actors_name_their_key(value):
+    with pytest.raises(ConfigError, match="init_actors"):
+        tiny_config(f"init_actors={value}")
+
+
 def test_init_from_refuses_missing_mismatched_and_empty_sources(tmp_path):
     _, path = _perturbed_policy(tmp_path)
     with pytest.raises(CheckpointError, match="does not exist"):
