@@ -478,8 +478,8 @@ class Trainer:
         scenes = self.validator.scenes
         scene_rates = {layout: scores[f"validation/{layout}/success_rate"] for layout in scenes}
         held = all(rate >= floor for rate in scene_rates.values())
-        if math.isfinite(score) and self._replaces_best(held, score):
-            top = score if self.best is None or held != self._best_held() else max(score, self._best_top())
+        top = self._selected_top(held, score) if math.isfinite(score) else None
+        if top is not None:
             self.best = {
                 "iteration": self.iteration,
                 "score": score,
@@ -489,11 +489,8 @@ class Trainer:
             }
             self.save(self.run_dir / "checkpoints" / "best.pt")
             self.export_policy(self.run_dir / "best_policy.pt")
-        parts = "  ".join(
-            f"{k.split('/')[1]} {val:.0%}" + self._extra_time_note(scores, k.split("/")[1])
-            for k, val in scores.items()
-            if k.endswith("rate")
-        )
+        rates = [(key.split("/")[1], val) for key, val in scores.items() if key.endswith("rate")]
+        parts = "  ".join(f"{entry} {val:.0%}" + self._extra_time_note(scores, entry) for entry, val in rates)
         if floor > 0 and not held:
             # One decimal: a scene at 97.8% prints as 98% above, the same as a 98% floor.
             below = [f"{layout} {rate:.1%}" for layout, rate in scene_rates.items() if rate < floor]
@@ -511,25 +508,18 @@ class Trainer:
         extra = scores.get(f"validation/{entry}/extra_time")
         return f" {extra:+.1f} s" if extra is not None and math.isfinite(extra) else ""
 
-    def _best_held(self) -> bool:
-        # A best from before scene_floor existed held it (the score alone ranked it).
-        return bool(self.best.get("scene_floor_held", True))
-
-    def _best_top(self) -> float:
-        # The highest score of the best's group so far (a best from before later_margin: its own).
-        return float(self.best.get("top_score", self.best["score"]))
-
-    def _replaces_best(self, held: bool, score: float) -> bool:
-        """Whether this validation (scene floor ``held``, ``score``) becomes the selected iteration:
-        holding the floor outranks not holding it; within a group, a score at least the group's top
-        minus ``validation.later_margin`` does, so that ties and near-ties go to the later snapshot
-        (it has trained longer: a robots-only run can validate 100% at several iterations and the
-        last of them drove faster in session 11)."""
-        if self.best is None:
-            return True
-        if held != self._best_held():
-            return held
-        return score >= self._best_top() - self.cfg.validation.later_margin
+    def _selected_top(self, held: bool, score: float) -> float | None:
+        """The top score of the selected iteration's group if this validation (scene floor
+        ``held``, ``score``) becomes the selected iteration, else None. Holding the floor outranks
+        not holding it (a best from before scene_floor held it); within a group, a score at least
+        the group's top minus ``validation.later_margin`` wins, so that ties and near-ties go to
+        the later snapshot (it has trained longer: a robots-only run can validate 100% at several
+        iterations and the last of them drove faster in session 11)."""
+        best = self.best
+        if best is None or held != bool(best.get("scene_floor_held", True)):
+            return score if best is None or held else None
+        top = float(best.get("top_score", best["score"]))  # a best from before later_margin: its own
+        return max(score, top) if score >= top - self.cfg.validation.later_margin else None
 
     def interrupted_summary(self, wall_s: float, signal_name: str) -> dict[str, Any]:
         """What a run stopped by a signal reports: counters, the checkpoint to resume from."""

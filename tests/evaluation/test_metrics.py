@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import torch
 
-from navrl.evaluation.metrics import bootstrap_mean_interval, summarize, wilson_interval
+from navrl.evaluation.metrics import bootstrap_mean_interval, per_episode, summarize, wilson_interval
 from navrl.game.outcomes import ABORTED, COLLISION, SUCCESS, TIMEOUT, EpisodeTracker, separation
 
 F = torch.float32
@@ -83,6 +83,8 @@ def test_tracker_extra_time_is_the_summary_formula_on_the_live_tensors():
     extra = _four_rows().extra_time(goal_radius=0.5, v_ref=2.0)[:, 0]
     bounds = [math.hypot(3, 8.4) - 0.5, 2.5, 3.5, 1.5]
     assert extra.tolist() == approx([t - b / 2.0 for t, b in zip([10.0, 5.0, 10.0, 5.0], bounds)])
+    # The same numbers navrl-eval's metrics give from the records (the formula lives in both layers).
+    assert extra.tolist() == approx(per_episode(_four_rows().records(), 0.5, 2.0)["extra_time"].tolist())
 
 
 def test_summary_over_hand_built_records():
