@@ -19,25 +19,24 @@ from navrl.machine import describe_machine
 def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
     """The modules of ``teacher.controller`` / ``teacher.routes`` by what they label (``"*"``: every
     unrouted row): baselines from navrl.baselines, which training does not import, and learned
-    policies (their deterministic command, read through the training env's LIDAR)."""
+    policies (their deterministic command, read through the training env's LIDAR); ``"scene"`` for
+    ``teacher.scene`` (the self-play rows, a baseline built for their env)."""
     from navrl.baselines import CELL_ONLY, available_controllers, make_controller
     from navrl.config.schema import fail
     from navrl.config.train_schema import SCENE_TEACHER
     from navrl.evaluation.controllers import build_controller, check_controller
     from navrl.training.pretrained import available
 
-    game = train_cfg.game()
+    game, scene_game = train_cfg.game(), train_cfg.scene_game()
     baselines = [c for c in available_controllers() if c not in CELL_ONLY]
     shipped = available()
     teachers = {}
     for route, name in train_cfg.teacher.names().items():
         keys = {"*": "teacher.controller", SCENE_TEACHER: "teacher.scene"}
         key = keys.get(route, f"teacher.routes.{route}")
-        if route == SCENE_TEACHER and not (name.endswith(".pt") or name in shipped):
-            # baselines read the game's state keys; the self-play rows are another env
-            fail(key, name, f"a shipped policy ({shipped}) or a path/to/policy.pt")
         if name in baselines:
-            teachers[route] = make_controller(name, game)
+            # the self-play rows carry the same state keys as the game's, from their own env
+            teachers[route] = make_controller(name, scene_game if route == SCENE_TEACHER else game)
             continue
         if name in available_controllers():  # evaluation-only (reads what a trainer does not collect)
             fail(key, name, f"one of {baselines}, a shipped policy, a path/to/policy.pt or null")

@@ -260,8 +260,9 @@ class TeacherConfig:
     # (the other kinds split the rest equally), e.g. to weigh the multi-robot manners more than
     # one kind in 1 + the opponent kinds; null: an equal share like every kind.
     scene_share: float | None = None
-    # The teacher of the navigator's self-play rows (scene_rows): a shipped policy or a
-    # path/to/policy.pt, e.g. the policy a run starts from, so that distilling adversary
+    # The teacher of the navigator's self-play rows (scene_rows): a baseline (orca, cadrl, ...:
+    # built for those rows' env), a shipped policy or a path/to/policy.pt, e.g. the policy a run
+    # starts from, so that distilling adversary
     # specialists does not cost the multi-robot manners; null: those rows carry no labels.
     scene: str | None = None
 
@@ -550,7 +551,8 @@ def validate_teacher(cfg: TrainConfig) -> None:
             fail(f"teacher.routes.{kind}", name, "a controller name, a shipped policy or a policy .pt")
     if t.scene is not None:
         if not isinstance(t.scene, str) or not t.scene.strip():
-            fail("teacher.scene", t.scene, "a shipped policy, a path/to/policy.pt or null")
+            allowed = "a baseline (orca, ...), a shipped policy, a path/to/policy.pt or null"
+            fail("teacher.scene", t.scene, allowed)
         if cfg.scene_rows.envs == 0:
             fail("teacher.scene", t.scene, "null unless scene_rows.envs > 0 (it labels those rows)")
         if cfg.model.privileged_actor:

@@ -490,9 +490,30 @@ def test_the_scene_teacher_needs_its_module_and_a_policy(tmp_path):
     cfg = tiny_config(*SCENE, "teacher.controller=constant")
     with pytest.raises(ConfigError, match=r"teacher\.scene"):
         Trainer(cfg, tmp_path, teacher={"*": ConstantTeacher()})
-    with pytest.raises(ConfigError, match=r"teacher\.scene='orca'.*shipped policy"):
-        build_teachers(tiny_config(*SCENE[:-1], "teacher.scene=orca"))
+    with pytest.raises(ConfigError, match=r"teacher\.scene='clairvoyant'.*shipped policy"):
+        build_teachers(tiny_config(*SCENE[:-1], "teacher.scene=clairvoyant"))  # evaluation cells only
     assert set(build_teachers(tiny_config(*SCENE[:-1], "teacher.scene=navrl_robust"))) == {"scene"}
+
+
+def test_a_baseline_scene_teacher_labels_the_self_play_rows_from_their_state(tmp_path):
+    """ORCA as ``teacher.scene``: built for the self-play rows' env (3 robots, no adversaries), its
+    labels are ORCA's own commands on those rows' privileged state."""
+    from navrl.cli.train import build_teachers
+    from navrl.training.collectors import make_scene_collector
+
+    cfg = tiny_config(*SCENE[:-1], "teacher.scene=orca")
+    teacher = build_teachers(cfg)["scene"]
+    trainer = Trainer(cfg, tmp_path, teacher={"scene": teacher})
+    collector = make_scene_collector(cfg, trainer.navigator, 1)
+    scene = next(iter(collector))  # [envs, time]
+    collector.shutdown()
+    trainer._label_scene(scene)
+    labels = scene.get(TEACHER_KEY).reshape(-1, 3, 2)
+    flat = scene.reshape(-1).select(*teacher.in_keys).clone()
+    expected = make_controller("orca", cfg.scene_game())(flat).get(("navigator", "action"))
+    assert labels.shape == expected.shape == (2 * 8, 3, 2)
+    assert torch.allclose(labels, expected.to(labels.dtype), atol=1e-5)
+    assert bool((labels[..., 0] > 0.05).any()), "ORCA drives its robots towards their goals"
 
 
 def test_imitate_reads_the_replay_in_parts_as_it_reads_their_concatenation(tmp_path):
