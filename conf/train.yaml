@@ -41,6 +41,8 @@ validation:
   # An iteration whose every scene validates at >= scene_floor outranks any that does not; the
   # score decides within each group (0: off, the score alone).
   scene_floor: 0.0
+  # s: holding the floor also needs every scene's extra time <= this (null: off)
+  scene_time_ceiling: null
   # Within a group, a later iteration scoring >= the group's best - later_margin is kept instead
   # (0: the best score; ties go to the later).
   later_margin: 0.0

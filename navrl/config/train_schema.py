@@ -169,6 +169,10 @@ class ValidationConfig:
     # success rate outranks any that does not, and the score decides within each group (0: off,
     # the score alone), so that adversarial gains never buy a checkpoint that lost its manners.
     scene_floor: float = 0.0
+    # With it, s: an iteration holds the floor only if every scene's extra time (over the robots
+    # that arrived) is also at most this, so that a slow but safe snapshot ranks with those that
+    # lost their manners (null: off). E.g. ORCA's swap6 extra time + 2 s, the scene target.
+    scene_time_ceiling: float | None = None
     # Within a floor group, a later iteration scoring at least the group's best score minus this
     # is kept instead (0: the best score, ties to the later): snapshots 10 iterations apart differ
     # by ~2 points from the slice's noise alone, and the later one has trained longer.
@@ -647,6 +651,9 @@ def validate_validation(v: ValidationConfig, prefix: str = "validation") -> None
             fail(f"{prefix}.{key}", value, f"an integer >= {low}")
     if not 0 <= v.scene_floor <= 1:
         fail(f"{prefix}.scene_floor", v.scene_floor, "[0, 1] (a success rate; 0: off)")
+    c = v.scene_time_ceiling
+    if c is not None and not (isinstance(c, int | float) and not isinstance(c, bool) and 0 < c < math.inf):
+        fail(f"{prefix}.scene_time_ceiling", c, "null or (0, inf) s (of each scene's extra time)")
     if not 0 <= v.later_margin < 1:
         fail(f"{prefix}.later_margin", v.later_margin, "[0, 1) (of the validation score; 0: off)")
     if not (math.isfinite(v.scene_jitter) and v.scene_jitter >= 0):

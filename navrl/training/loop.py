@@ -477,7 +477,11 @@ class Trainer:
         floor = self.cfg.validation.scene_floor
         scenes = self.validator.scenes
         scene_rates = {layout: scores[f"validation/{layout}/success_rate"] for layout in scenes}
-        held = all(rate >= floor for rate in scene_rates.values())
+        ceiling = self.cfg.validation.scene_time_ceiling
+        extra = {layout: scores.get(f"validation/{layout}/extra_time", math.nan) for layout in scenes}
+        # NaN (no robot arrived) fails the ceiling too: "not above it" is not "fast enough"
+        slow = [] if ceiling is None else [layout for layout, t in extra.items() if not t <= ceiling]
+        held = all(rate >= floor for rate in scene_rates.values()) and not slow
         top = self._selected_top(held, score) if math.isfinite(score) else None
         if top is not None:
             self.best = {
@@ -491,10 +495,14 @@ class Trainer:
             self.export_policy(self.run_dir / "best_policy.pt")
         rates = [(key.split("/")[1], val) for key, val in scores.items() if key.endswith("rate")]
         parts = "  ".join(f"{entry} {val:.0%}" + self._extra_time_note(scores, entry) for entry, val in rates)
-        if floor > 0 and not held:
+        if not held:
             # One decimal: a scene at 97.8% prints as 98% above, the same as a 98% floor.
             below = [f"{layout} {rate:.1%}" for layout, rate in scene_rates.items() if rate < floor]
-            parts += f"; below scene_floor {floor:.1%}: {', '.join(below)}"
+            if below:
+                parts += f"; below scene_floor {floor:.1%}: {', '.join(below)}"
+            if slow:
+                slower = ", ".join(f"{layout} {extra[layout]:+.2f} s" for layout in slow)
+                parts += f"; above scene_time_ceiling {ceiling:.2f} s: {slower}"
         tqdm.write(
             f"navrl-train: iteration {self.iteration}: validation {score:.1%} ({parts}); "
             f"best {self.best['score']:.1%} at iteration {self.best['iteration']}"

@@ -49,6 +49,8 @@ def _parked():
         ("validation.scene_jitter=-0.1", "validation.scene_jitter"),
         ("validation.scene_floor=1.5", "validation.scene_floor"),
         ("validation.later_margin=-0.01", "validation.later_margin"),
+        ("validation.scene_time_ceiling=0", "validation.scene_time_ceiling"),
+        ("validation.scene_time_ceiling=-1", "validation.scene_time_ceiling"),
         ("validation.later_margin=1", "validation.later_margin"),
         ("validation.time_limit=0", "validation.time_limit"),
         ("validation.scene_time_limit=-1", "validation.scene_time_limit"),
@@ -161,17 +163,18 @@ def test_trainer_keeps_the_best_validated_iteration(tmp_path):
 
 
 class _ScriptedScores:
-    """A validator whose scores are given: (score, circle rate) per call, in order."""
+    """A validator whose scores are given: (score, circle rate[, circle extra time s]) per call,
+    in order (the extra time 2.5 s when not given)."""
 
     def __init__(self, script):
         self.scenes = {"circle": None}
         self.script = iter(script)
 
     def __call__(self, navigator, adversary):
-        score, circle = next(self.script)
+        score, circle, *extra = next(self.script)
         return {
             "validation/circle/success_rate": circle,
-            "validation/circle/extra_time": 2.5,
+            "validation/circle/extra_time": extra[0] if extra else 2.5,
             "validation/score": score,
         }
 
@@ -219,6 +222,33 @@ def test_later_margin_keeps_a_later_iteration_within_it_of_the_best(tmp_path, ma
         trainer._validate(None)
     assert trainer.best["iteration"] == kept and trainer.best["top_score"] == pytest.approx(0.82)
     assert load_checkpoint(tmp_path / "checkpoints" / "best.pt")["iteration"] == kept
+
+
+@pytest.mark.parametrize(("ceiling", "kept"), [(None, 2), (3.0, 3), (2.0, 4)])
+def test_scene_time_ceiling_ranks_the_fast_enough_first(tmp_path, capsys, ceiling, kept):
+    cfg = tiny_config(
+        "validation.every=1",
+        "validation.start_tau=0",
+        "validation.scene_floor=0.9",
+        f"validation.scene_time_ceiling={'null' if ceiling is None else ceiling}",
+    )
+    trainer = Trainer(cfg, tmp_path)
+    # 1-3 hold circle: 1 at +4 s, 2 with its extra time NaN (no robot arrived), 3 at +2.5 s; 4
+    # loses circle at +1 s. No ceiling: the best held score (2). 3 s: only 3 is fast enough (the
+    # NaN never counts as fast). 2 s: none holds both, so the score alone decides (4).
+    trainer.validator = _ScriptedScores(
+        [(0.9, 0.95, 4.0), (0.95, 0.95, math.nan), (0.7, 0.95, 2.5), (0.99, 0.5, 1.0)]
+    )
+    for iteration in (1, 2, 3, 4):
+        trainer.iteration = iteration
+        trainer.history.append({"iteration": iteration})
+        trainer._validate(None)
+    assert trainer.best["iteration"] == kept
+    assert trainer.best["scene_floor_held"] == (ceiling != 2.0)
+    said = capsys.readouterr()
+    if ceiling == 3.0:
+        assert "above scene_time_ceiling 3.00 s: circle +4.00 s" in said.out + said.err
+        assert "above scene_time_ceiling 3.00 s: circle +nan s" in said.out + said.err
 
 
 def test_validation_does_not_change_what_is_trained(tmp_path):
