@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from navrl.machine import cpu_has_native_bf16
 from navrl.training import Trainer
 from navrl.training.evaluate import evaluate_policy
 from tests.training.conftest import tiny_config
@@ -11,8 +12,19 @@ from tests.training.conftest import tiny_config
 
 @pytest.mark.slow
 @pytest.mark.timeout(1200)
-def test_training_raises_success_against_tau0_adversaries(tmp_path):
+@pytest.mark.parametrize(
+    "precision",
+    [
+        "fp32",
+        # bf16 autocast learns too, where the CPU runs it natively (elsewhere it is only slow)
+        pytest.param(
+            "bf16", marks=pytest.mark.skipif(not cpu_has_native_bf16(), reason="no native bf16 on this CPU")
+        ),
+    ],
+)
+def test_training_raises_success_against_tau0_adversaries(tmp_path, precision):
     cfg = tiny_config(
+        f"model.precision={precision}",
         "algo=ppo_tuned",
         "schedule=constant",
         "schedule.value=0.0",
