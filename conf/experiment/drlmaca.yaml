@@ -21,3 +21,7 @@ validation:
   start_tau: 0.0  # tau stays 0 (no adversaries): validate from the first snapshot on
   opponents: []
   scenes: [swap6, circle]
+model:
+  # fp32 on every CPU: the shipped policies and the documented results were trained in it, so
+  # the command reproduces them (model.precision=auto: bf16 where native, 1.5x faster, session 37).
+  precision: fp32

@@ -12,3 +12,7 @@ schedule:
   horizon: 200
 collector:
   envs_per_worker: 64
+model:
+  # fp32 on every CPU: the shipped policies and the documented results were trained in it, so
+  # the command reproduces them (model.precision=auto: bf16 where native, 1.5x faster, session 37).
+  precision: fp32

@@ -16,8 +16,10 @@ init_log_std: 0.0
 adversary_network: mlp
 adversary_hidden: 128
 adversary_layers: 2
-# "bf16": autocast the LIDAR trunk (2-3x faster on CPUs with AVX512-BF16/AMX; see model_schema.py).
-precision: fp32
+# "auto": bf16 autocast of the LIDAR trunk where the CPU runs bf16 natively (AVX512-BF16/AMX:
+# 1.5x the training frames/s, session 37), fp32 elsewhere; "fp32" / "bf16" force one (see
+# model_schema.py). The recipes that reproduce shipped policies pin fp32 (conf/experiment/).
+precision: auto
 # Asymmetric actor-critic: the navigator critic also reads the privileged state (adversarial games).
 privileged_critic: false
 # A ceiling row, never a robot: the navigator actor also reads every other agent's exact position

@@ -23,6 +23,7 @@ from torch import Tensor, nn
 from navrl.config.schema import GameConfig
 from navrl.deploy.policy import DeterministicNavigator, PolicyMeta
 from navrl.deploy.runtime import INPUT_NAMES
+from navrl.models.precision import fp32_copy
 from navrl.training.checkpoint import CheckpointError
 from navrl.training.pretrained import load_policy
 
@@ -99,7 +100,8 @@ def export_navigator(
     """Writes a navigator ProbabilisticActor as TorchScript + ONNX + metadata; returns their paths by kind."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    module = DeterministicNavigator.from_actor(actor).eval()
+    # fp32 whatever the run trained in (model.precision=auto is bf16 on a CPU that has it).
+    module = fp32_copy(DeterministicNavigator.from_actor(actor)).eval()
     inputs = example_inputs(meta, batch=2, generator=torch.Generator().manual_seed(0))
     return {
         "torchscript": export_torchscript(module, inputs, out / f"{stem}.ts.pt"),

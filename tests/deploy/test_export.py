@@ -14,6 +14,7 @@ from navrl.cli.export import main as export_main
 from navrl.deploy.export import example_inputs
 from navrl.deploy.policy import DeterministicNavigator, PolicyMeta
 from navrl.deploy.runtime import load_runner
+from navrl.models.precision import fp32_copy
 from navrl.training.loop import Trainer
 from tests.training.conftest import tiny_config
 
@@ -50,7 +51,9 @@ def test_exported_files_match_the_actor(run_dir, tmp_path, checkpoint, capsys):
     export_main([str(path / checkpoint), "--out", str(tmp_path)])
     assert "onnx_vs_torchscript" in capsys.readouterr().out
     meta, ts, onnx_runner = _exported(tmp_path)
-    actor = trainer.modules["navigator_actor"]
+    # The files compute in fp32 whatever the run trained in (model.precision=auto: bf16 on a CPU
+    # that has it), so they match the actor in fp32.
+    actor = fp32_copy(trainer.modules["navigator_actor"])
     for batch in (1, 7):  # the files were traced at batch 2: the batch dim must stay dynamic
         inputs = example_inputs(meta, batch, torch.Generator().manual_seed(batch))
         with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
@@ -64,6 +67,25 @@ def test_exported_files_match_the_actor(run_dir, tmp_path, checkpoint, capsys):
         assert isinstance(onnx, torch.Tensor)
         np.testing.assert_allclose(onnx.numpy(), expected.numpy(), atol=1e-5, rtol=0)
         assert (expected[:, 0] >= 0).all() and (expected.abs() <= 1).all()
+
+
+def test_a_bf16_trained_actor_exports_in_fp32(tmp_path):
+    """An actor that autocasts its LIDAR trunk to bf16 (model.precision=bf16, or auto on a bf16
+    CPU) exports an fp32 graph that onnxruntime loads and that matches the actor run in fp32; the
+    actor itself keeps its precision."""
+    trainer = Trainer(tiny_config("name=export_bf16", "model.precision=bf16"), tmp_path / "run")
+    trainer.export_policy(tmp_path / "policy.pt")
+    export_main([str(tmp_path / "policy.pt"), "--out", str(tmp_path / "out")])
+    meta, ts, onnx_runner = _exported(tmp_path / "out")
+    actor = trainer.modules["navigator_actor"]
+    inputs = example_inputs(meta, 3, torch.Generator().manual_seed(3))
+    with torch.no_grad():
+        fp32 = DeterministicNavigator.from_actor(fp32_copy(actor))(*inputs)
+        bf16 = DeterministicNavigator.from_actor(actor)(*inputs)
+        scripted = ts(*inputs)
+    np.testing.assert_allclose(onnx_runner(*inputs).numpy(), fp32.numpy(), atol=1e-5, rtol=0)
+    torch.testing.assert_close(scripted, fp32, atol=1e-5, rtol=0)
+    assert not torch.equal(bf16, fp32), "the actor still autocasts: fp32_copy left it as it was"
 
 
 def test_deterministic_action_is_the_squashed_mean(run_dir):
