@@ -40,8 +40,10 @@ class ModelConfig:
     # Arithmetic of the navigator's LIDAR trunk: "fp32", or "bf16" autocast (the trunk's convs and
     # linears only; heads, log-probs and losses stay fp32). bf16 is 2-3x faster on CPUs with
     # AVX512-BF16/AMX (benchmarks/train_throughput.py); slow where the CPU lacks it. "auto": bf16
-    # where the device runs it natively, else fp32 (navrl/models/precision.py). The default stays
-    # fp32 until a tuned run's curve is shown to match in bf16.
+    # where the device runs it natively, else fp32 (navrl/models/precision.py). navrl-train's
+    # model (conf/model/paper.yaml) says auto since session 37 (the learning test and two seeds of
+    # a tuned run learn in bf16 as in fp32); the recipes of shipped policies pin fp32; a
+    # ModelConfig built in Python stays fp32. Exported files are fp32 whatever the run used.
     precision: str = "fp32"
     # Asymmetric actor-critic (Pinto et al. 2017): the navigator's critic also reads the privileged
     # state (each adversary's position and velocity in the protagonist's frame, tau, paradigm and
