@@ -266,8 +266,8 @@ class TeacherConfig:
     scene_share: float | None = None
     # The teacher of the navigator's self-play rows (scene_rows): a baseline (orca, cadrl, ...:
     # built for those rows' env), a shipped policy or a path/to/policy.pt, e.g. the policy a run
-    # starts from, so that distilling adversary
-    # specialists does not cost the multi-robot manners; null: those rows carry no labels.
+    # starts from, so that distilling adversary specialists does not cost the multi-robot
+    # manners; null: those rows carry no labels.
     scene: str | None = None
 
     def names(self) -> dict[str, str]:
