@@ -13,6 +13,4 @@ schedule:
 collector:
   envs_per_worker: 64
 model:
-  # fp32 on every CPU: the shipped policies and the documented results were trained in it, so
-  # the command reproduces them (model.precision=auto: bf16 where native, 1.5x faster, session 37).
-  precision: fp32
+  precision: fp32  # pinned: its documented runs were fp32 (auto: conf/model/paper.yaml)

@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from navrl.config.schema import fail, is_int
+from navrl.config.schema import fail, is_int, is_number
 
 ORCA_HEADING_MODES = ("controller", "direct")
 CADRL_SORTING = ("closest_first", "closest_last")
@@ -140,12 +140,8 @@ class CADRLConfig:
     weights: str | None = None  # .npz path; null: the shipped IROS18 weights
 
 
-def _number(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and not math.isnan(value)
-
-
 def _positive(prefix: str, name: str, value: Any, *, allow_inf: bool = False, zero: bool = False) -> None:
-    ok = _number(value) and (value >= 0 if zero else value > 0) and (allow_inf or math.isfinite(value))
+    ok = is_number(value) and (value >= 0 if zero else value > 0) and (allow_inf or math.isfinite(value))
     if not ok:
         fail(f"{prefix}.{name}", value, ("[0" if zero else "(0") + (", inf]" if allow_inf else ", inf)"))
 

@@ -15,7 +15,7 @@ from typing import Any
 
 from omegaconf import OmegaConf
 
-from navrl.config.schema import fail, is_int
+from navrl.config.schema import fail, is_int, is_number
 
 
 @dataclass
@@ -51,8 +51,7 @@ class DeployConfig:
 
 
 def _positive(key: str, value: Any, high: float = math.inf) -> None:
-    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-    if not (ok and 0 < value <= high):
+    if not (is_number(value) and math.isfinite(value) and 0 < value <= high):
         fail(key, value, f"a number in (0, {high}]")
 
 

@@ -327,6 +327,11 @@ def is_int(value: Any) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
 
 
+def is_number(value: Any) -> bool:
+    """True for an int or float that is neither a bool nor NaN (inf passes: range checks decide)."""
+    return isinstance(value, int | float) and not isinstance(value, bool) and not math.isnan(value)
+
+
 def fail(key: str, value: Any, allowed: str) -> None:
     """Raises the ConfigError every schema uses: key, value and what is allowed."""
     raise ConfigError(f"invalid config value {key}={value!r}: allowed {allowed}")

@@ -17,6 +17,7 @@ from navrl.config.schema import (
     ScenarioConfig,
     fail,
     is_int,
+    is_number,
     is_validated,
     mark_validated,
     opponent_kinds_drawn,
@@ -527,7 +528,7 @@ def validate_teacher(cfg: TrainConfig) -> None:
     if not isinstance(t.balance_kinds, bool):
         fail("teacher.balance_kinds", t.balance_kinds, "true or false")
     if t.scene_share is not None:
-        if not (isinstance(t.scene_share, int | float) and not isinstance(t.scene_share, bool)):
+        if not is_number(t.scene_share):
             fail("teacher.scene_share", t.scene_share, "a fraction in (0, 1) or null")
         if not 0 < t.scene_share < 1:
             fail("teacher.scene_share", t.scene_share, "(0, 1) (of each replay minibatch) or null")
@@ -652,7 +653,7 @@ def validate_validation(v: ValidationConfig, prefix: str = "validation") -> None
     if not 0 <= v.scene_floor <= 1:
         fail(f"{prefix}.scene_floor", v.scene_floor, "[0, 1] (a success rate; 0: off)")
     c = v.scene_time_ceiling
-    if c is not None and not (isinstance(c, int | float) and not isinstance(c, bool) and 0 < c < math.inf):
+    if c is not None and not (is_number(c) and 0 < c < math.inf):
         fail(f"{prefix}.scene_time_ceiling", c, "null or (0, inf) s (of each scene's extra time)")
     if not 0 <= v.later_margin < 1:
         fail(f"{prefix}.later_margin", v.later_margin, "[0, 1) (of the validation score; 0: off)")
