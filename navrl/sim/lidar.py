@@ -9,10 +9,13 @@ unclipped distances before that clip.
 (sensor, box) pair within range, only the beams inside the box's angular interval, and scatters
 those hits into the scan with a min: the cost then grows with the boxes in range and the angles they
 cover, not with boxes x beams. Both paths run the same slab arithmetic on the beams they test, and
-the cull keeps every beam that can hit, so they agree bit for bit in eager mode. ``compiled=True``
-runs each window's slab test as one ``torch.compile`` kernel (dynamic shapes, compiled once per
-process): the same operations in the same order, the same readings (tests/sim/test_lidar_cull.py),
-about 4x faster on that part (swap6, 1024 envs, one thread: 2.8 vs 12.5 ms a scan).
+the cull keeps every beam that can hit, so they agree bit for bit in eager mode. The culled test
+is ragged: each pair contributes the beams of its own interval, laid end to end as one list of
+(pair, beam) lanes, so that one slab test and one scatter cover every pair whatever its width.
+``compiled=True`` runs the walls, the pairs' geometry and the lanes' slab test as three
+``torch.compile`` kernels (dynamic shapes, compiled once per process); the sines and cosines stay
+eager (compiled ones round differently), so the readings are the same bits
+(tests/sim/test_lidar_cull.py).
 """
 
 from __future__ import annotations
@@ -33,9 +36,6 @@ _PARALLEL = 1e-6
 _CULL_INFLATE = 1e-2
 # Beams added on each side of a pair's interval, for the rounding of the interval's end angles.
 _CULL_MARGIN = 1
-# Narrowest beam window of the cull; windows double up to all beams, so a pair tests at most twice
-# the beams its interval covers (one window width per pair keeps the work rectangular).
-_CULL_MIN_WINDOW = 8
 
 
 def beam_angles(n_beams: int, dtype=torch.float32, device=None) -> Tensor:
@@ -84,17 +84,38 @@ def ray_box_distance(
 def arena_exit_distance(pose: Tensor, beam_cos: Tensor, beam_sin: Tensor, arena_half: float) -> Tensor:
     """Distance from sensors ``[*B, K, 3]`` inside the square |x|,|y| <= arena_half to its walls
     along each beam -> ``[*B, K, R]`` (m)."""
-    c, s = torch.cos(pose[..., 2:3]), torch.sin(pose[..., 2:3])
-    dx = c * beam_cos - s * beam_sin
-    dy = s * beam_cos + c * beam_sin
+    cos_h, sin_h = torch.cos(pose[..., 2:3]), torch.sin(pose[..., 2:3])
+    return wall_distance(pose[..., :2], cos_h, sin_h, beam_cos, beam_sin, arena_half)
+
+
+def wall_distance(
+    xy: Tensor, cos_h: Tensor, sin_h: Tensor, beam_cos: Tensor, beam_sin: Tensor, arena_half: float
+) -> Tensor:
+    """:func:`arena_exit_distance` from positions ``[*B, K, 2]`` (m) and the cos/sin of the
+    headings ``[*B, K, 1]`` -> ``[*B, K, R]`` (m)."""
+    dx = cos_h * beam_cos - sin_h * beam_sin
+    dy = sin_h * beam_cos + cos_h * beam_sin
     # Exactly parallel to a wall: that wall is never reached (x / 0 = inf for x > 0). A sensor on
     # the wall line it faces reads 0 (touching counts), also along the wall, where 0 / 0 is NaN.
-    x, y = pose[..., 0:1], pose[..., 1:2]
+    x, y = xy[..., 0:1], xy[..., 1:2]
     gap_x = torch.copysign(torch.full_like(dx, arena_half), dx) - x
     gap_y = torch.copysign(torch.full_like(dy, arena_half), dy) - y
     tx = torch.where(gap_x == 0, torch.zeros_like(dx), gap_x / dx)
     ty = torch.where(gap_y == 0, torch.zeros_like(dy), gap_y / dy)
     return torch.minimum(tx, ty).clamp_min(0.0)
+
+
+def _clipped_walls(
+    xy: Tensor,
+    cos_h: Tensor,
+    sin_h: Tensor,
+    beam_cos: Tensor,
+    beam_sin: Tensor,
+    arena_half: float,
+    max_range: float,
+) -> Tensor:
+    """:func:`wall_distance` clipped to ``max_range`` (m), the compiled walls of the cull."""
+    return wall_distance(xy, cos_h, sin_h, beam_cos, beam_sin, arena_half).clamp_max(max_range)
 
 
 def lidar_scan(
@@ -116,10 +137,11 @@ def lidar_scan(
     half extents ``[*B, K, J, 2]`` (J may be 0), except those with ``box_visible [*B, K, J]`` False;
     the arena walls are always seen. ``cull``: test only the beams that can hit each box in range
     (same readings; needs the evenly spaced beams of :func:`beam_angles`); ``compiled``: the cull's
-    slab tests as compiled kernels (same readings; needs a torch.compile toolchain).
+    walls, pair geometry and slab tests as compiled kernels (same readings; needs a torch.compile
+    toolchain).
     """
     if cull:
-        scan = _culled_walls(pose, beam_cos, beam_sin, arena_half, max_range)
+        scan = _culled_walls(pose, beam_cos, beam_sin, arena_half, max_range, compiled)
         if box_center.shape[-2] > 0:
             _culled_boxes(
                 scan,
@@ -136,49 +158,56 @@ def lidar_scan(
         return scan
     walls = arena_exit_distance(pose, beam_cos, beam_sin, arena_half)
     if box_center.shape[-2] > 0:
-        origin, rel_cos, rel_sin = _box_frame(pose[..., None, :2], pose[..., None, 2], box_center, box_angle)
-        boxes = ray_box_distance(origin, rel_cos, rel_sin, box_half, beam_cos, beam_sin)
+        cos_box, sin_box, rel_cos, rel_sin = _box_trig(pose[..., None, 2], box_angle)
+        origin = _box_origin(pose[..., None, :2], box_center, cos_box, sin_box)
+        boxes = ray_box_distance(origin, rel_cos[..., None], rel_sin[..., None], box_half, beam_cos, beam_sin)
         if box_visible is not None:
             boxes = boxes.masked_fill(~box_visible[..., None], math.inf)
         walls = torch.minimum(walls, boxes.amin(dim=-2))
     return walls.clamp_max(max_range)
 
 
-def _box_frame(xy: Tensor, theta: Tensor, center: Tensor, angle: Tensor) -> tuple[Tensor, Tensor, Tensor]:
-    """Sensor position in each box's frame ``[..., 2]`` and cos/sin of (sensor - box heading) ``[..., 1]``.
-
-    One function for both LIDAR paths, so that they compute the very same numbers."""
-    rel = xy - center  # sensor relative to box centre, world frame
-    c, s = torch.cos(angle), torch.sin(angle)
-    origin = torch.stack((c * rel[..., 0] + s * rel[..., 1], -s * rel[..., 0] + c * rel[..., 1]), dim=-1)
+def _box_trig(theta: Tensor, angle: Tensor) -> tuple[Tensor, Tensor, Tensor, Tensor]:
+    """cos/sin of the box headings ``angle`` and of (sensor heading ``theta`` - box heading), each
+    of the broadcast shape (rad in, unitless out). One function for both LIDAR paths, so that they
+    compute the very same numbers; always eager (a compiled sine rounds differently)."""
     dtheta = theta - angle
-    return origin, torch.cos(dtheta)[..., None], torch.sin(dtheta)[..., None]
+    return torch.cos(angle), torch.sin(angle), torch.cos(dtheta), torch.sin(dtheta)
+
+
+def _box_origin(xy: Tensor, center: Tensor, cos_box: Tensor, sin_box: Tensor) -> Tensor:
+    """Sensor positions ``[..., 2]`` (m) in the frames of boxes at ``center [..., 2]`` with heading
+    cos/sin ``[...]``: the sensor relative to the box centre, rotated by minus the box heading."""
+    rel = xy - center
+    x, y = rel[..., 0], rel[..., 1]
+    return torch.stack((cos_box * x + sin_box * y, -sin_box * x + cos_box * y), dim=-1)
 
 
 # Its shapes depend on the data (how many pairs are in range): under torch.compile it runs eagerly
 # between compiled graphs rather than recompiling for every new count.
 @torch.compiler.disable
 def _culled_walls(
-    pose: Tensor, beam_cos: Tensor, beam_sin: Tensor, arena_half: float, max_range: float
+    pose: Tensor,
+    beam_cos: Tensor,
+    beam_sin: Tensor,
+    arena_half: float,
+    max_range: float,
+    compiled: bool = False,
 ) -> Tensor:
-    """The walls' readings ``[*B, K, R]`` clipped to ``max_range`` (m): :func:`arena_exit_distance`
-    for sensors within ``max_range`` of a wall, ``max_range`` for the others (every wall lies beyond
-    it on every beam). The cull's boxes are min-ed into this buffer, so no clip follows."""
+    """The walls' readings ``[*B, K, R]`` clipped to ``max_range`` (m), a new contiguous buffer
+    the cull's boxes are min-ed into (so no clip follows). Eager: :func:`arena_exit_distance` for
+    sensors within ``max_range`` of a wall, ``max_range`` for the others (every wall lies beyond it
+    on every beam, so the clip would give that); ``compiled``: every sensor in one kernel."""
+    if compiled:
+        cos_h, sin_h = torch.cos(pose[..., 2:3]), torch.sin(pose[..., 2:3])
+        walls = _compiled("clipped_walls", _clipped_walls)
+        return walls(pose[..., :2], cos_h, sin_h, beam_cos, beam_sin, arena_half, max_range)
     gap = arena_half - pose[..., :2].abs().amax(-1)  # distance to the nearest wall line, m
     near = (gap <= max_range + _CULL_INFLATE).reshape(-1).nonzero().squeeze(-1)
     flat = pose.reshape(-1, 3)[near]
     scan = pose.new_full((pose[..., 0].numel(), beam_cos.shape[0]), max_range)
     scan[near] = arena_exit_distance(flat, beam_cos, beam_sin, arena_half).clamp_max(max_range)
     return scan.reshape(*pose.shape[:-1], beam_cos.shape[0])
-
-
-def cull_windows(n_beams: int) -> list[int]:
-    """Beam-window widths of the cull: doubling from ``_CULL_MIN_WINDOW``, the last one ``n_beams``."""
-    widths, w = [], _CULL_MIN_WINDOW
-    while w < n_beams:
-        widths.append(w)
-        w *= 2
-    return [*widths, n_beams]
 
 
 def beam_interval(
@@ -232,7 +261,7 @@ def _culled_boxes(
 ) -> None:
     """Mins the boxes ``[*B, K, J, ...]`` of :func:`lidar_scan` into ``scan [*B, K, R]`` (m, in
     place, contiguous), testing only the beams in each in-range (sensor, box) pair's interval."""
-    n_beams, n_boxes = scan.shape[-1], center.shape[-2]
+    n_beams = scan.shape[-1]
     # In range: some point of the (inflated) box lies within max_range of the sensor.
     gap = pose[..., None, :2] - center
     reach = max_range + (half * half).sum(-1).sqrt() + _CULL_INFLATE
@@ -242,61 +271,68 @@ def _culled_boxes(
     pair = keep.reshape(-1).nonzero().squeeze(-1)  # [P] flat (sensor, box) indices
     if pair.numel() == 0:
         return
-    row = pair // n_boxes  # the sensor of each pair
-    pose, half = pose.reshape(-1, 3)[row], half.reshape(-1, 2)[pair]
-    origin, rel_cos, rel_sin = _box_frame(
-        pose[:, :2], pose[:, 2], center.reshape(-1, 2)[pair], angle.reshape(-1)[pair]
+    trig = torch.stack(_box_trig(pose[..., None, 2], angle), -1)  # [*B, K, J, 4]
+    geometry, lanes = pair_geometry, lane_hits
+    if compiled:
+        geometry, lanes = _compiled("pair_geometry", pair_geometry), _compiled("lane_hits", lane_hits)
+    slab, base, first, count = geometry(pose, center, half, trig, pair, n_beams)
+    # The lanes: pair p's beams first[p] .. first[p] + count[p] - 1 (mod R), every pair's end to
+    # end; lane i (of all) belongs to pair p from lane_start[p] on and tests beam i + first[p] -
+    # lane_start[p].
+    lane_start = torch.cumsum(count, 0) - count
+    pair_of_lane = torch.repeat_interleave(
+        torch.arange(count.shape[0], device=count.device), count, output_size=int(count.sum())
     )
-    first, count = beam_interval(origin, rel_cos, rel_sin, half, n_beams)
-    # Pairs sorted by window width (stable: ascending pair order within one), so that each window
-    # is a slice: one gather of every per-pair tensor instead of one per window.
-    widths = cull_windows(n_beams)
-    window = torch.bucketize(count, count.new_tensor(widths))
-    order = torch.argsort(window, stable=True)
-    sizes = torch.bincount(window, minlength=len(widths)).tolist()
-    per_pair = [t[order] for t in (origin, rel_cos, rel_sin, half, first, count)]
-    row = row[order] * n_beams
-    hits = _compiled_window_hits() if compiled else window_hits
-    flat, start = scan.view(-1), 0
-    for width, size in zip(widths, sizes, strict=True):
-        if size == 0:
-            continue
-        end = start + size
-        beam, dist = hits(*(t[start:end] for t in per_pair), beam_cos, beam_sin, width)
-        flat.scatter_reduce_(0, (row[start:end, None] + beam).reshape(-1), dist.reshape(-1), "amin")
-        start = end
+    index, dist = lanes(slab, torch.stack((base, first - lane_start), -1), pair_of_lane, beam_cos, beam_sin)
+    scan.view(-1).scatter_reduce_(0, index, dist, "amin")
 
 
-def window_hits(
-    origin: Tensor,
-    rel_cos: Tensor,
-    rel_sin: Tensor,
-    half: Tensor,
-    first: Tensor,
-    count: Tensor,
-    beam_cos: Tensor,
-    beam_sin: Tensor,
-    width: int,
+def pair_geometry(
+    pose: Tensor, center: Tensor, half: Tensor, trig: Tensor, pair: Tensor, n_beams: int
+) -> tuple[Tensor, Tensor, Tensor, Tensor]:
+    """The culled pairs' slab-test inputs and beam intervals.
+
+    pose ``[*B, K, 3]``, boxes ``center``/``half`` ``[*B, K, J, 2]`` (m), ``trig [*B, K, J, 4]``
+    (:func:`_box_trig`'s four, stacked), ``pair [P]`` (long, flat (sensor, box) indices) ->
+    ``slab [P, 6]``: the sensor in the box frame (m), cos/sin of (sensor - box heading) and the
+    box's half extents (m), as :func:`beam_interval` takes them; the flat scan index of each pair's
+    beam 0 ``[P]`` and :func:`beam_interval`'s first beam and count ``[P]`` (long).
+    """
+    n_boxes = center.shape[-2]
+    row = pair // n_boxes  # the sensor of each pair
+    trig, half = trig.reshape(-1, 4).index_select(0, pair), half.reshape(-1, 2).index_select(0, pair)
+    xy, center = pose.reshape(-1, 3)[:, :2].index_select(0, row), center.reshape(-1, 2).index_select(0, pair)
+    origin = _box_origin(xy, center, trig[:, 0], trig[:, 1])
+    first, count = beam_interval(origin, trig[:, 2:3], trig[:, 3:4], half, n_beams)
+    return torch.cat((origin, trig[:, 2:], half), -1), row * n_beams, first, count
+
+
+def lane_hits(
+    slab: Tensor, start: Tensor, pair_of_lane: Tensor, beam_cos: Tensor, beam_sin: Tensor
 ) -> tuple[Tensor, Tensor]:
-    """The cull's slab test on ``width`` consecutive beams from ``first`` [M] (long) of M pairs
-    (origin [M, 2], rel_cos/rel_sin [M, 1], half [M, 2] as in :func:`beam_interval`) -> beam
-    indices [M, width] (long, distinct per pair) and distances [M, width] (m; inf from lane
-    ``count`` on, and where the beam misses)."""
-    lane = torch.arange(width, device=first.device)
-    beam = torch.remainder(first[:, None] + lane, beam_cos.shape[0])
-    dist = ray_box_distance(origin, rel_cos, rel_sin, half, beam_cos[beam], beam_sin[beam])
-    return beam, dist.masked_fill(lane >= count[:, None], math.inf)
+    """The cull's slab test on its L lanes: ``slab [P, 6]`` as :func:`pair_geometry` returns it,
+    ``start [P, 2]`` (long: the flat scan index of the pair's beam 0, and its first beam minus its
+    first lane), each lane's pair ``pair_of_lane [L]`` (long) -> flat scan indices ``[L]`` (long)
+    and distances ``[L]`` (m, inf where the beam misses). Lane i tests beam (i + start[p, 1]) mod R
+    of its pair p."""
+    # index_select rather than indexing: eagerly ~3x faster on these row gathers.
+    slab, start = slab.index_select(0, pair_of_lane), start.index_select(0, pair_of_lane)
+    lane = torch.arange(pair_of_lane.shape[0], device=pair_of_lane.device)
+    beam = torch.remainder(lane + start[:, 1], beam_cos.shape[0])
+    beam_cos, beam_sin = beam_cos.index_select(0, beam)[:, None], beam_sin.index_select(0, beam)[:, None]
+    dist = ray_box_distance(slab[:, 0:2], slab[:, 2:3], slab[:, 3:4], slab[:, 4:6], beam_cos, beam_sin)
+    return start[:, 0] + beam, dist[:, 0]
 
 
-_COMPILED_WINDOW_HITS = None
+_COMPILED: dict[str, object] = {}
 
 
-def _compiled_window_hits():
-    """:func:`window_hits` compiled once per process, shape-generic (pair counts vary every scan)."""
-    global _COMPILED_WINDOW_HITS
-    if _COMPILED_WINDOW_HITS is None:
-        _COMPILED_WINDOW_HITS = torch.compile(window_hits, dynamic=True)
-    return _COMPILED_WINDOW_HITS
+def _compiled(name: str, fn):
+    """``fn`` compiled once per process under ``name``, shape-generic (pair and lane counts vary
+    every scan)."""
+    if name not in _COMPILED:
+        _COMPILED[name] = torch.compile(fn, dynamic=True)
+    return _COMPILED[name]
 
 
 def corrupt_ranges(

@@ -13,7 +13,7 @@ from navrl.config import ConfigError, EnvConfig
 from navrl.config.schema import LidarConfig, validate_env
 from navrl.game.toolchain import compile_blocker
 from navrl.sim.layouts import Arena, Obstacles
-from navrl.sim.lidar import beam_angles, beam_interval, cull_windows, lidar_scan, ray_box_distance
+from navrl.sim.lidar import beam_angles, beam_interval, lane_hits, lidar_scan, ray_box_distance
 from navrl.sim.world import World
 from tests.conftest import make_env
 from tests.sim.test_properties import layouts
@@ -150,10 +150,24 @@ def test_beam_interval_holds_every_beam_that_hits(dtype):
     assert bool(hit.any(-1).float().mean() > 0.9) and bool((count < beams).float().mean() > 0.5)
 
 
-def test_cull_windows_double_up_to_all_beams():
-    assert cull_windows(360) == [8, 16, 32, 64, 128, 256, 360]
-    assert cull_windows(8) == [8]
-    assert cull_windows(3) == [3]
+def test_lanes_test_each_pair_s_own_beams_once_across_the_wrap():
+    # Two pairs of one sensor row: beams 358, 359, 0, 1 (the interval wraps past beam 0) and 10, 11
+    # of a row starting at flat index 720; lanes laid end to end, each reading what the dense
+    # slab test reads on that beam.
+    a = beam_angles(360, dtype=F64)
+    origin = torch.tensor([[-1.0, 0.0], [0.5, -2.0]], dtype=F64)
+    half = torch.tensor([[0.2, 0.2], [0.3, 0.1]], dtype=F64)
+    rel_cos, rel_sin = torch.tensor([[1.0], [0.0]], dtype=F64), torch.tensor([[0.0], [1.0]], dtype=F64)
+    slab = torch.cat((origin, rel_cos, rel_sin, half), -1)
+    # start: (flat index of the row's beam 0, first beam - first lane): pair 0 from lane 0 at beam
+    # 358, pair 1 from lane 4 at beam 10.
+    start = torch.tensor([[720, 358], [0, 10 - 4]])
+    pair_of_lane = torch.tensor([0, 0, 0, 0, 1, 1])
+    index, dist = lane_hits(slab, start, pair_of_lane, torch.cos(a), torch.sin(a))
+    assert index.tolist() == [720 + 358, 720 + 359, 720, 721, 10, 11]
+    dense = ray_box_distance(origin, rel_cos, rel_sin, half, torch.cos(a), torch.sin(a))
+    assert torch.equal(dist, torch.cat((dense[0, [358, 359, 0, 1]], dense[1, [10, 11]])))
+    assert bool(torch.isfinite(dist[:4]).all())  # the box straight ahead is hit around beam 0
 
 
 def test_env_cull_key_selects_the_ray_caster_and_is_validated():
