@@ -30,9 +30,9 @@ lidar:
   noise_std: 0.0   # Gaussian range noise on every beam of each fresh scan, m (domain randomisation)
   dropout: 0.0     # probability that a beam reads "no return" (= max_range, as the deploy path maps it)
   cull: true       # test each beam only against the boxes it can hit (same readings as all boxes x all beams)
-  cull_compiled_min_pairs: 20480  # compiled steps cull from this many (sensor, box) pairs; dense below (faster there)
+  cull_compiled_min_pairs: 3584   # compiled steps cull from this many (sensor, box) pairs; dense below (faster there)
   cull_eager_min_pairs: 384       # the same for eager scans (resets, env.compile=false)
-  cull_compiled_rays: true        # the cull's slab tests as torch.compile kernels (same readings)
+  cull_compiled_rays: true        # the cull's walls, pair geometry and slab tests as torch.compile kernels (same readings)
   cull_compiled_rays_min_pairs: 2048  # ... from this many (sensor, box) pairs a scan (compiling costs ~3 s)
 aggressiveness:    # [value at tau=0, value at tau=1], linear in between
   max_speed: [0.0, 1.5]

@@ -97,22 +97,27 @@ class LidarConfig:
     ``max_range`` (what navrl/deploy/preprocess.py maps a real LaserScan's inf/NaN/0 to).
     ``cull``: cast each beam only against the boxes within range and angle of it (the same readings
     as testing every beam against every box, at a cost that grows with what can be hit).
-    ``cull_compiled_min_pairs``: inside a compiled step (``env.compile``) the culled test runs
-    eagerly (data-dependent shapes) while the dense one compiles, so the step culls only from this
-    many (sensor, box) pairs per scan (batch x K x boxes each sensor sees). Measured on 2 cores
-    (1024 envs, compiled): mixed game (3 072 pairs) 12.7 ms a step dense vs 18.9 culled; swap6 at
-    256 envs (7 680) 10.6 vs 14.0; circle at 256 (14 336) 19.1 vs 21.9; swap6 at 1024 (30 720) 35.9
-    vs 29.4. ``cull_eager_min_pairs``: the same for eager scans (resets, uncompiled envs), where
-    the cull's fixed cost of a few dozen small ops wins from a few hundred pairs (one scan, eager:
-    mixed 64 rows (192 pairs) 2.02 ms culled vs 1.16 dense, 256 rows (768) 2.57 vs 3.53; swap6 4
-    rows (120) 1.24 vs 0.91, 16 rows (480) 1.49 vs 1.82, 256 rows (7 680) 5.59 vs 52.3).
-    ``cull_compiled_rays``: the cull's slab tests run as ``torch.compile`` kernels (compiled once
-    per process, a few seconds; the same readings; eager where no toolchain is found): swap6, 1024
-    envs, one thread, 2.8 vs 12.5 ms of a 29.6 ms scan. The thresholds above were measured without it.
-    ``cull_compiled_rays_min_pairs``: compiled slab tests only in scans of at least this many
-    (sensor, box) pairs: the compilation (~3 s a process) pays back only over thousands of scans
-    at 2 048 pairs (the mixed game at 1024 envs, 3 072 pairs, eager step: 24.0 vs 26.3 ms), so
-    small batches (tests, short scripts) never compile.
+    ``cull_compiled_min_pairs``: inside a compiled step (``env.compile``) the culled test runs eagerly
+    (data-dependent shapes) while the dense one compiles, so the step culls only from this many
+    (sensor, box) pairs per scan (batch x K x boxes each sensor sees). Measured on 2 cores (1024 envs,
+    compiled): mixed game (3 072 pairs) 12.7 ms a step dense vs 18.9 culled; swap6 at 256 envs (7 680)
+    10.6 vs 14.0; circle at 256 (14 336) 19.1 vs 21.9; swap6 at 1024 (30 720) 35.9 vs 29.4. Session 38
+    (ragged lanes, compiled walls and pair geometry; Zen 5, compiled, dense vs culled): swap6 at 64
+    envs (1 920 pairs) 2.98 vs 4.46 ms, at 128 (3 840) 3.46 vs 2.73, at 256 (7 680) 7.80 vs 4.90, at
+    512 (15 360) 12.4 vs 8.45; the mixed game at 1024 (3 072) 8.49 vs 8.86 (level): the default moved
+    from 20 480 to 3 584, between the two.
+    ``cull_eager_min_pairs``: the same for eager scans (resets, uncompiled envs), where the cull's
+    fixed cost of a few dozen small ops wins from a few hundred pairs (one scan, eager: mixed 64 rows
+    (192 pairs) 2.02 ms culled vs 1.16 dense, 256 rows (768) 2.57 vs 3.53; swap6 4 rows (120) 1.24 vs
+    0.91, 16 rows (480) 1.49 vs 1.82, 256 rows (7 680) 5.59 vs 52.3).
+    ``cull_compiled_rays``: the cull's walls, pair geometry and slab tests run as ``torch.compile``
+    kernels (compiled once per process, a few seconds; the same readings; eager where no toolchain is
+    found): swap6, 1024 envs, one thread, 2.8 vs 12.5 ms of a 29.6 ms scan. The thresholds above were
+    measured without it.
+    ``cull_compiled_rays_min_pairs``: compiled slab tests only in scans of at least this many (sensor,
+    box) pairs: the compilation (~3 s a process) pays back only over thousands of scans at 2 048 pairs
+    (the mixed game at 1024 envs, 3 072 pairs, eager step: 24.0 vs 26.3 ms), so small batches (tests,
+    short scripts) never compile.
     """
 
     n_beams: int = 360
@@ -121,7 +126,7 @@ class LidarConfig:
     noise_std: float = 0.0
     dropout: float = 0.0
     cull: bool = True
-    cull_compiled_min_pairs: int = 20480
+    cull_compiled_min_pairs: int = 3584
     cull_eager_min_pairs: int = 384
     cull_compiled_rays: bool = True
     cull_compiled_rays_min_pairs: int = 2048

@@ -106,13 +106,35 @@ def test_the_config_layer_imports_nothing_above_it():
     assert out.returncode == 0, out.stdout + out.stderr[-2000:]
 
 
+# The LIDAR's cull switches choose how readings are computed, never what they are (bit for bit:
+# tests/sim/test_lidar_cull.py), so a shipped run's config may carry older thresholds.
+_LIDAR_SPEED_KEYS = (
+    "cull",
+    "cull_compiled_min_pairs",
+    "cull_eager_min_pairs",
+    "cull_compiled_rays",
+    "cull_compiled_rays_min_pairs",
+)
+
+
+def same_run(shipped, composed) -> bool:
+    """Whether a shipped run's TrainConfig is ``composed`` but for its name, resume path and the
+    LIDAR's speed-only keys."""
+    import dataclasses
+
+    lidar = dataclasses.replace(
+        shipped.env.lidar, **{key: getattr(composed.env.lidar, key) for key in _LIDAR_SPEED_KEYS}
+    )
+    env = dataclasses.replace(shipped.env, lidar=lidar)
+    return dataclasses.replace(shipped, name=composed.name, resume=composed.resume, env=env) == composed
+
+
 @pytest.mark.parametrize("name", ["navrl_robust_long", "navrl_sigmoid"])
 def test_shipped_robust_long_is_what_its_documented_command_composes(name):
     """navrl/pretrained/README.md: `navrl-train experiment=robust_long schedule=sigmoid seed=2`
     reproduces navrl_robust_long (shipped as navrl_sigmoid too, the median sigmoid seed); its
     shipped config (the run's resolved one) must be that command's, but for the run's name and
-    its resume path."""
-    import dataclasses
+    its resume path (and the LIDAR's speed-only keys)."""
 
     from navrl.config import to_train_config
     from navrl.training.pretrained import load_policy
@@ -121,7 +143,7 @@ def test_shipped_robust_long_is_what_its_documented_command_composes(name):
     composed = to_train_config(load("train.yaml", ["experiment=robust_long", "schedule=sigmoid", "seed=2"]))
     assert composed.env.opponents.pool_fraction == 0.2 and composed.scene_rows.envs == 8
     assert "walker" in composed.env.opponents.strategies
-    assert dataclasses.replace(shipped, name=composed.name, resume=composed.resume) == composed
+    assert same_run(shipped, composed)
 
 
 def test_robust_fast_is_robust_long_with_two_epochs():
@@ -190,8 +212,7 @@ def test_robust_dagger_is_the_measured_distillation_command():
 def test_shipped_robust_dagger_is_what_its_documented_command_composes():
     """navrl/pretrained/README.md: `navrl-train experiment=robust_dagger seed=1` reproduces
     navrl_robust_dagger; its shipped config (the run's resolved one) must be that command's, but
-    for the run's name and its resume path."""
-    import dataclasses
+    for the run's name and its resume path (and the LIDAR's speed-only keys)."""
 
     from navrl.config import to_train_config
     from navrl.training.pretrained import load_policy
@@ -199,4 +220,4 @@ def test_shipped_robust_dagger_is_what_its_documented_command_composes():
     _, shipped = load_policy("navrl_robust_dagger")
     composed = to_train_config(load("train.yaml", ["experiment=robust_dagger", "seed=1"]))
     assert composed.scene_rows.ring_share == 0.5 and composed.validation.scene_floor == 0.98
-    assert dataclasses.replace(shipped, name=composed.name, resume=composed.resume) == composed
+    assert same_run(shipped, composed)
