@@ -1,6 +1,6 @@
 # @package _global_
 # The distillation stage (sessions 31-33, docs/results.md "Why the distilled student keeps only
-# part of its specialists"): robust_long's rows, started from navrl_robust_long, for 60 iterations
+# part of its specialists"): robust_long's rows, its adversaries from navrl_robust_long, for 60 iterations
 # at tau 1, in which the protagonist's actor learns only by aggregated DAgger. The rows against
 # each scripted strategy are labelled by that strategy's specialist (a fine-tune of
 # navrl_robust_long that met only it, docs/results/robust/policies/robust_spec_*.pt), every other
@@ -10,11 +10,13 @@
 # rows are denser than robust_long's (16 envs of 8 robots in a 10 m square) so that the
 # multi-robot manners are taught there too. Half the self-play episodes are ring crossings, and
 # selection keeps the best-scored validated iteration whose swap6 and circle hold 98% (session
-# 34). ~18-20 min on 2 cores. Seeds 0 / 1 / 2 (session 35): suite 45.9 / 46.2 / 46.7%
-# (navrl_robust_long 43.7% on the same cells), swap6 98.1 / 99.0 / 99.0%, circle 99.3 / 99.7 /
-# 99.2%; seed 1 ships as navrl_robust_dagger.
+# 34). Since session 38 the navigator starts fresh (only the adversaries load navrl_robust_long's),
+# taught by session 33's iterated pursuit and lead specialists, the self-play labels 40% of each
+# replay minibatch (docs/results.md "A fresh student ..."). ~15-20 min on 2 cores. Seeds 0 / 1 / 2
+# (session 38): suite 47.0 / 47.3 / 45.5% (navrl_robust_long 43.7% on the same cells), swap6
+# 99.7 / 98.5 / 97.2%, circle 99.8 / 100.0 / 99.8%; seed 0 ships as navrl_robust_dagger.
 # Paths are relative to the repository root (run it from there):
-#   navrl-train experiment=robust_dagger seed=1
+#   navrl-train experiment=robust_dagger seed=0
 defaults:
   - robust_long
   - override /schedule: constant
@@ -22,6 +24,8 @@ defaults:
 
 name: robust_dagger
 init_from: navrl_robust_long
+# A fresh navigator (session 37): only the adversaries start as navrl_robust_long's.
+init_actors: [adversary]
 iterations: 60
 validation:
   every: 10
@@ -38,8 +42,9 @@ scene_rows:
   ring_share: 0.5
 teacher:
   routes:
-    pursuit: docs/results/robust/policies/robust_spec_pursuit.pt
-    lead: docs/results/robust/policies/robust_spec_lead.pt
+    # Session 33's iterated specialists (routed bound 50.5%), which teach a fresh student best.
+    pursuit: docs/results/robust/policies/robust_spec2_pursuit.pt
+    lead: docs/results/robust/policies/robust_spec2_lead.pt
     blocker: docs/results/robust/policies/robust_spec_blocker.pt
     learned: navrl_robust_long
     walker: navrl_robust_long
@@ -54,3 +59,6 @@ teacher:
   steps: 100
   replay: 30
   balance_kinds: true
+  # The self-play rows' labels are 40% of each replay minibatch (an equal share is 1/7): a fresh
+  # student's multi-robot manners come from them alone (sessions 37-38).
+  scene_share: 0.4

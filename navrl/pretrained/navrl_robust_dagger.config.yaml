@@ -166,12 +166,14 @@ logger:
   project: navrl
   log_every: 1
 name: robust_dagger
-seed: 1
+seed: 0
 iterations: 60
 checkpoint_every: 10
 eval_episodes: 200
 resume: null
 init_from: navrl_robust_long
+init_actors:
+- adversary
 threads: 0
 train_device: cpu
 validation:
@@ -191,6 +193,8 @@ validation:
   scene_episodes: 32
   scene_jitter: 0.1
   scene_floor: 0.98
+  scene_time_ceiling: null
+  later_margin: 0.0
   time_limit: 25.0
   scene_time_limit: 60.0
   seed: 31337
@@ -212,8 +216,8 @@ teacher:
   controller: null
   routes:
     learned: navrl_robust_long
-    pursuit: docs/results/robust/policies/robust_spec_pursuit.pt
-    lead: docs/results/robust/policies/robust_spec_lead.pt
+    pursuit: docs/results/robust/policies/robust_spec2_pursuit.pt
+    lead: docs/results/robust/policies/robust_spec2_lead.pt
     blocker: docs/results/robust/policies/robust_spec_blocker.pt
     still: null
     walker: navrl_robust_long
@@ -224,5 +228,5 @@ teacher:
   steps: 100
   replay: 30
   balance_kinds: true
-  scene_share: null
+  scene_share: 0.4
   scene: docs/results/robust/policies/robust_pool_seed0_selected.pt

@@ -1,3 +1,6 @@
 - experiment=robust_dagger
-- seed=1
-- teacher.scene=docs/results/robust/policies/robust_pool_seed0_selected.pt
+- seed=0
+- init_actors=[adversary]
+- teacher.routes.pursuit=docs/results/robust/policies/robust_spec2_pursuit.pt
+- teacher.routes.lead=docs/results/robust/policies/robust_spec2_lead.pt
+- teacher.scene_share=0.4

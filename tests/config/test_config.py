@@ -184,8 +184,8 @@ def test_adaptive_clock_keys_are_validated_at_load():
 def test_robust_dagger_is_the_measured_distillation_command():
     """experiment=robust_dagger composes what session 33's dagger_dense run was given on the
     command line: dagger_scene's overrides (docs/results/robust/screens_s33/dagger_scene/run/
-    overrides.yaml) and the denser self-play rows, with session 34's ring crossings and floor and
-    session 35's scene teacher."""
+    overrides.yaml) and the denser self-play rows, with session 34's ring crossings and floor,
+    session 35's scene teacher and sessions 37-38's fresh student."""
     import dataclasses
     from pathlib import Path
 
@@ -201,7 +201,18 @@ def test_robust_dagger_is_the_measured_distillation_command():
     rings = ["scene_rows.ring_share=0.5", "validation.every=10", "validation.scene_floor=0.98"]
     # Session 35's: the self-play rows labelled by the policy that holds circle 99.7%.
     scene = ["teacher.scene=docs/results/robust/policies/robust_pool_seed0_selected.pt"]
-    by_hand = to_train_config(load("train.yaml", [*overrides, *dense, *rings, *scene, "seed=0"]))
+    # Sessions 37-38's: a fresh navigator taught by session 33's iterated specialists, the
+    # self-play labels 40% of each replay minibatch.
+    spec2 = "docs/results/robust/policies/robust_spec2_"
+    replaced = ("teacher.routes.pursuit=", "teacher.routes.lead=")
+    overrides = [o for o in overrides if not o.startswith(replaced)]
+    fresh = [
+        "init_actors=[adversary]",
+        f"teacher.routes.pursuit={spec2}pursuit.pt",
+        f"teacher.routes.lead={spec2}lead.pt",
+        "teacher.scene_share=0.4",
+    ]
+    by_hand = to_train_config(load("train.yaml", [*overrides, *dense, *rings, *scene, *fresh, "seed=0"]))
     experiment = to_train_config(load("train.yaml", ["experiment=robust_dagger", "seed=0"]))
     assert experiment.teacher.mode == "imitate" and (root / experiment.teacher.scene).is_file()
     assert dataclasses.replace(experiment, name=by_hand.name) == by_hand
@@ -210,7 +221,7 @@ def test_robust_dagger_is_the_measured_distillation_command():
 
 
 def test_shipped_robust_dagger_is_what_its_documented_command_composes():
-    """navrl/pretrained/README.md: `navrl-train experiment=robust_dagger seed=1` reproduces
+    """navrl/pretrained/README.md: `navrl-train experiment=robust_dagger seed=0` reproduces
     navrl_robust_dagger; its shipped config (the run's resolved one) must be that command's, but
     for the run's name and its resume path (and the LIDAR's speed-only keys)."""
 
@@ -218,6 +229,6 @@ def test_shipped_robust_dagger_is_what_its_documented_command_composes():
     from navrl.training.pretrained import load_policy
 
     _, shipped = load_policy("navrl_robust_dagger")
-    composed = to_train_config(load("train.yaml", ["experiment=robust_dagger", "seed=1"]))
+    composed = to_train_config(load("train.yaml", ["experiment=robust_dagger", "seed=0"]))
     assert composed.scene_rows.ring_share == 0.5 and composed.validation.scene_floor == 0.98
     assert same_run(shipped, composed)

@@ -17,7 +17,7 @@ env:
     noise_std: 0.0
     dropout: 0.0
     cull: true
-    cull_compiled_min_pairs: 20480
+    cull_compiled_min_pairs: 3584
     cull_eager_min_pairs: 384
     cull_compiled_rays: true
     cull_compiled_rays_min_pairs: 2048
@@ -68,7 +68,7 @@ env:
     arrive_gain: 1.5
     post_tolerance: 0.15
 controllers:
-- sceneT0_s1
+- share40_s0
 - robust_pool_seed2_selected
 - drlmaca_s0_last
 - cadrl
@@ -262,11 +262,11 @@ suite:
   cache_dir: null
   recipes: {}
   from_results:
-  - docs/results/robust/screens_s35/sceneT0_s1/robust.json
+  - docs/results/robust/screens_s38/share40_s0/robust.json
   - docs/results/robust/pool_seed2/robust.json
   - docs/results/robust/drlmaca_retrained/robust.json
   - docs/results/robust/robust.json
   rename:
-    sceneT0_s1: navrl_robust_dagger
+    share40_s0: navrl_robust_dagger
     robust_pool_seed2_selected: navrl_robust_long
     drlmaca_s0_last: drlmaca_retrained

@@ -1,6 +1,6 @@
 - kind=robust
-- controllers=[sceneT0_s1,robust_pool_seed2_selected,drlmaca_s0_last,cadrl,orca,straight]
-- suite.from_results=[docs/results/robust/screens_s35/sceneT0_s1/robust.json,docs/results/robust/pool_seed2/robust.json,docs/results/robust/drlmaca_retrained/robust.json,docs/results/robust/robust.json]
-- +suite.rename.sceneT0_s1=navrl_robust_dagger
+- controllers=[share40_s0,robust_pool_seed2_selected,drlmaca_s0_last,cadrl,orca,straight]
+- suite.from_results=[docs/results/robust/screens_s38/share40_s0/robust.json,docs/results/robust/pool_seed2/robust.json,docs/results/robust/drlmaca_retrained/robust.json,docs/results/robust/robust.json]
+- +suite.rename.share40_s0=navrl_robust_dagger
 - +suite.rename.robust_pool_seed2_selected=navrl_robust_long
 - +suite.rename.drlmaca_s0_last=drlmaca_retrained
