@@ -112,9 +112,9 @@ class LidarConfig:
     0.91, 16 rows (480) 1.49 vs 1.82, 256 rows (7 680) 5.59 vs 52.3).
     ``cull_compiled_rays``: the cull's walls, pair geometry and slab tests run as ``torch.compile``
     kernels (compiled once per process, a few seconds; the same readings; eager where no toolchain is
-    found): swap6, 1024 envs, one thread, 2.8 vs 12.5 ms of a 29.6 ms scan. The thresholds above were
-    measured without it.
-    ``cull_compiled_rays_min_pairs``: compiled slab tests only in scans of at least this many (sensor,
+    found): swap6, 1024 envs, one thread, 2.8 vs 12.5 ms of a 29.6 ms scan. The thresholds above up to
+    session 38's were measured without it, session 38's with it.
+    ``cull_compiled_rays_min_pairs``: compiled kernels only in scans of at least this many (sensor,
     box) pairs: the compilation (~3 s a process) pays back only over thousands of scans at 2 048 pairs
     (the mixed game at 1024 envs, 3 072 pairs, eager step: 24.0 vs 26.3 ms), so small batches (tests,
     short scripts) never compile.

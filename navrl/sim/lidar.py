@@ -89,17 +89,18 @@ def arena_exit_distance(pose: Tensor, beam_cos: Tensor, beam_sin: Tensor, arena_
 
 
 def wall_distance(
-    xy: Tensor, cos_h: Tensor, sin_h: Tensor, beam_cos: Tensor, beam_sin: Tensor, arena_half: float
+    xy: Tensor, cos_h: Tensor, sin_h: Tensor, beam_cos: Tensor, beam_sin: Tensor, arena_half: float | Tensor
 ) -> Tensor:
     """:func:`arena_exit_distance` from positions ``[*B, K, 2]`` (m) and the cos/sin of the
-    headings ``[*B, K, 1]`` -> ``[*B, K, R]`` (m)."""
+    headings ``[*B, K, 1]`` -> ``[*B, K, R]`` (m); ``arena_half`` (m) a number or a 0-d tensor."""
     dx = cos_h * beam_cos - sin_h * beam_sin
     dy = sin_h * beam_cos + cos_h * beam_sin
     # Exactly parallel to a wall: that wall is never reached (x / 0 = inf for x > 0). A sensor on
     # the wall line it faces reads 0 (touching counts), also along the wall, where 0 / 0 is NaN.
     x, y = xy[..., 0:1], xy[..., 1:2]
-    gap_x = torch.copysign(torch.full_like(dx, arena_half), dx) - x
-    gap_y = torch.copysign(torch.full_like(dy, arena_half), dy) - y
+    half = torch.as_tensor(arena_half, dtype=dx.dtype, device=dx.device)
+    gap_x = torch.copysign(half, dx) - x
+    gap_y = torch.copysign(half, dy) - y
     tx = torch.where(gap_x == 0, torch.zeros_like(dx), gap_x / dx)
     ty = torch.where(gap_y == 0, torch.zeros_like(dy), gap_y / dy)
     return torch.minimum(tx, ty).clamp_min(0.0)
@@ -111,10 +112,11 @@ def _clipped_walls(
     sin_h: Tensor,
     beam_cos: Tensor,
     beam_sin: Tensor,
-    arena_half: float,
-    max_range: float,
+    arena_half: Tensor,
+    max_range: Tensor,
 ) -> Tensor:
-    """:func:`wall_distance` clipped to ``max_range`` (m), the compiled walls of the cull."""
+    """:func:`wall_distance` clipped to ``max_range`` (m), the compiled walls of the cull; both
+    limits 0-d tensors, so that a new arena or range is no new compilation."""
     return wall_distance(xy, cos_h, sin_h, beam_cos, beam_sin, arena_half).clamp_max(max_range)
 
 
@@ -170,7 +172,7 @@ def lidar_scan(
 def _box_trig(theta: Tensor, angle: Tensor) -> tuple[Tensor, Tensor, Tensor, Tensor]:
     """cos/sin of the box headings ``angle`` and of (sensor heading ``theta`` - box heading), each
     of the broadcast shape (rad in, unitless out). One function for both LIDAR paths, so that they
-    compute the very same numbers; always eager (a compiled sine rounds differently)."""
+    compute the very same numbers; the cull calls it eagerly (a compiled sine rounds differently)."""
     dtheta = theta - angle
     return torch.cos(angle), torch.sin(angle), torch.cos(dtheta), torch.sin(dtheta)
 
@@ -200,8 +202,8 @@ def _culled_walls(
     on every beam, so the clip would give that); ``compiled``: every sensor in one kernel."""
     if compiled:
         cos_h, sin_h = torch.cos(pose[..., 2:3]), torch.sin(pose[..., 2:3])
-        walls = _compiled("clipped_walls", _clipped_walls)
-        return walls(pose[..., :2], cos_h, sin_h, beam_cos, beam_sin, arena_half, max_range)
+        limits = pose.new_tensor(arena_half), pose.new_tensor(max_range)
+        return _compiled(_clipped_walls)(pose[..., :2], cos_h, sin_h, beam_cos, beam_sin, *limits)
     gap = arena_half - pose[..., :2].abs().amax(-1)  # distance to the nearest wall line, m
     near = (gap <= max_range + _CULL_INFLATE).reshape(-1).nonzero().squeeze(-1)
     flat = pose.reshape(-1, 3)[near]
@@ -272,9 +274,9 @@ def _culled_boxes(
     if pair.numel() == 0:
         return
     trig = torch.stack(_box_trig(pose[..., None, 2], angle), -1)  # [*B, K, J, 4]
-    geometry, lanes = pair_geometry, lane_hits
-    if compiled:
-        geometry, lanes = _compiled("pair_geometry", pair_geometry), _compiled("lane_hits", lane_hits)
+    geometry, lanes = (
+        (_compiled(pair_geometry), _compiled(lane_hits)) if compiled else (pair_geometry, lane_hits)
+    )
     slab, base, first, count = geometry(pose, center, half, trig, pair, n_beams)
     # The lanes: pair p's beams first[p] .. first[p] + count[p] - 1 (mod R), every pair's end to
     # end; lane i (of all) belongs to pair p from lane_start[p] on and tests beam i + first[p] -
@@ -324,15 +326,14 @@ def lane_hits(
     return start[:, 0] + beam, dist[:, 0]
 
 
-_COMPILED: dict[str, object] = {}
+_COMPILED: dict[object, object] = {}
 
 
-def _compiled(name: str, fn):
-    """``fn`` compiled once per process under ``name``, shape-generic (pair and lane counts vary
-    every scan)."""
-    if name not in _COMPILED:
-        _COMPILED[name] = torch.compile(fn, dynamic=True)
-    return _COMPILED[name]
+def _compiled(fn):
+    """``fn`` compiled once per process, shape-generic (pair and lane counts vary every scan)."""
+    if fn not in _COMPILED:
+        _COMPILED[fn] = torch.compile(fn, dynamic=True)
+    return _COMPILED[fn]
 
 
 def corrupt_ranges(

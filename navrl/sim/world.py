@@ -33,9 +33,9 @@ class World:
     fuses into a few kernels: a compiled scan with fewer than ``cull_compiled_min_pairs``
     (sensor, box) pairs (batch x K x boxes each sensor sees) uses the dense test, and an eager one
     with fewer than ``cull_eager_min_pairs`` (where the cull's fixed cost of a few dozen small ops
-    exceeds what it saves). ``cull_compiled_rays``: the cull's slab tests run as compiled kernels
-    (same readings; the caller checks that torch.compile can build here) in scans of at least
-    ``cull_compiled_rays_min_pairs`` pairs.
+    exceeds what it saves). ``cull_compiled_rays``: the cull's walls, pair geometry and slab tests
+    run as compiled kernels (same readings; the caller checks that torch.compile can build here) in
+    scans of at least ``cull_compiled_rays_min_pairs`` pairs.
     """
 
     def __init__(
