@@ -64,3 +64,7 @@ opponents:
   charge_radius: 1.0       # m, a blocker charges a robot this close
   arrive_gain: 1.5         # 1/s, a blocker slows near its post
   post_tolerance: 0.15     # m, a blocker on its post faces the robot
+  # Held-out strategies (session 39; conf/suite/heldout.yaml): no shipped recipe trains on them.
+  ambush_radius: 2.0       # m, an ambusher waits until the robot is this close, then intercepts
+  zigzag_angle: 0.8        # rad, a zigzag pursuer's largest heading offset
+  zigzag_wavelength: 1.5   # m of closing distance per full swing

@@ -142,7 +142,7 @@ def validate_best_response(cfg: StudyConfig) -> None:
 
 # -- robust: every controller against named adversary sets on the same seeded episodes
 # (navrl/studies/robust.py).
-SET_KINDS = ("co-trained", "authors", "scripted", "crowd", "other")
+SET_KINDS = ("co-trained", "authors", "scripted", "crowd", "held-out", "other")
 
 
 @dataclass

@@ -16,11 +16,22 @@ Strategies (agents ordered navigators first; the protagonist is agent 0):
   has (omega 0). Adversaries start facing the protagonist's start, so walkers converge on where the
   robot was, from the paradigm's directions, as other robots converge on the centre of a circle swap.
 
+Held out (HELD_OUT_STRATEGIES: no shipped recipe trains against them; conf/suite/heldout.yaml):
+- ``ambush``: waits where it stands, turning to face the protagonist, until the protagonist comes
+  within ``ambush_radius``; then intercepts it (as ``lead``) at full speed.
+- ``cutoff``: intercepts the protagonist's intended path, not its velocity: it heads for where
+  the protagonist would be driving straight at its goal at the navigator's top speed.
+- ``zigzag``: pursuit along a weaving heading, offset from the protagonist's bearing by
+  ``zigzag_angle * sin(2 pi d / zigzag_wavelength)`` where d is its distance to the protagonist.
+- ``team``: a mixed team, adversary j plays pursuit, lead, blocker (j mod 3).
+
 Every strategy drives at ``v_max(tau)`` of the row (the env clips to it anyway); training rows
 scale that by ``speed_scale`` drawn per row (``("state", "opponent_draw")``).
 """
 
 from __future__ import annotations
+
+import math
 
 import torch
 from tensordict import TensorDictBase
@@ -84,7 +95,8 @@ class ScriptedAdversary(TensorDictModuleBase):
     """Every adversary of every row plays one scripted strategy (or, with ``strategy=None``, the
     strategy coded in ``("state", "opponent")``: 1 + its index in SCRIPTED_STRATEGIES; 0 rows get
     pursuit). ``speed_from_draw``: scale each row's v_max(tau) by ``opponent.speed_scale`` at the
-    row's draw (training), else drive at v_max(tau) (evaluation)."""
+    row's draw (training), else drive at v_max(tau) (evaluation); ``among``: the strategies that
+    rows may be coded with (only those are computed)."""
 
     def __init__(
         self,
@@ -92,11 +104,19 @@ class ScriptedAdversary(TensorDictModuleBase):
         n_navigators: int = 1,
         strategy: str | None = None,
         speed_from_draw: bool = False,
+        among: tuple[str, ...] = SCRIPTED_STRATEGIES,
     ) -> None:
         super().__init__()
-        if strategy is not None and strategy not in SCRIPTED_STRATEGIES:
-            raise ValueError(f"unknown scripted strategy {strategy!r}; allowed {list(SCRIPTED_STRATEGIES)}")
+        for name in (strategy, *among):
+            if name is not None and name not in SCRIPTED_STRATEGIES:
+                raise ValueError(f"unknown scripted strategy {name!r}; allowed {list(SCRIPTED_STRATEGIES)}")
         self.env, self.k, self.strategy, self.speed_from_draw = env, n_navigators, strategy, speed_from_draw
+        # Rows coded with a strategy outside ``among`` fall back to its first (never drawn there).
+        self.among = tuple(among)
+        column_of = torch.zeros(len(SCRIPTED_STRATEGIES), dtype=torch.long)
+        for i, name in enumerate(self.among):
+            column_of[SCRIPTED_STRATEGIES.index(name)] = i
+        self.register_buffer("_column_of", column_of, persistent=False)
         self.in_keys = list(STATE_KEYS)
         self.out_keys = [(ADV, "action")]
 
@@ -156,7 +176,41 @@ class ScriptedAdversary(TensorDictModuleBase):
         def walker() -> Tensor:  # crossing traffic: straight on, whatever the robot does
             return torch.stack((speed, torch.zeros_like(speed)), -1)
 
-        by_name = {"pursuit": pursuit, "lead": lead, "blocker": blocker, "still": still, "walker": walker}
+        def ambush() -> Tensor:  # waits facing the robot, intercepts once it is near
+            near = torch.linalg.vector_norm(adv[..., :2] - robot, dim=-1) < oc.ambush_radius
+            waiting = steer_towards(adv, robot, torch.zeros_like(speed), omega_max)
+            return torch.where(near[..., None], lead(), waiting)
+
+        def cutoff() -> Tensor:  # intercepts the robot's straight line to its goal
+            to_goal = goal - pose[..., 0, :2]
+            direction = to_goal / torch.linalg.vector_norm(to_goal, dim=-1, keepdim=True).clamp_min(1e-6)
+            intended = (direction * self.env.limits.navigator_v_max)[..., None, :].expand_as(robot)
+            target = intercept_point(adv[..., :2], robot, intended, speed, oc.lead_horizon)
+            return steer_towards(adv, target, speed, omega_max)
+
+        def zigzag() -> Tensor:  # pursuit on a weaving heading
+            delta = robot - adv[..., :2]
+            distance = torch.linalg.vector_norm(delta, dim=-1)
+            weave = oc.zigzag_angle * torch.sin(2 * math.pi * distance / oc.zigzag_wavelength)
+            bearing = torch.atan2(delta[..., 1], delta[..., 0]) + weave
+            return heading_command(wrap_angle(bearing - adv[..., 2]), speed, omega_max, 2.0)
+
+        def team() -> Tensor:  # adversary j plays pursuit, lead, blocker (j mod 3)
+            roles = torch.stack((pursuit(), lead(), blocker()), dim=-2)  # [*B, M, 3, 2]
+            role = (torch.arange(m, device=pose.device) % 3)[:, None, None].expand(m, 1, 2)
+            return roles.gather(-2, role.expand(*roles.shape[:-2], 1, 2)).squeeze(-2)
+
+        by_name = {
+            "pursuit": pursuit,
+            "lead": lead,
+            "blocker": blocker,
+            "still": still,
+            "walker": walker,
+            "ambush": ambush,
+            "cutoff": cutoff,
+            "zigzag": zigzag,
+            "team": team,
+        }
         return torch.stack([by_name[s]() for s in strategies], dim=-2)
 
     def forward(self, td: TensorDictBase) -> TensorDictBase:
@@ -164,9 +218,11 @@ class ScriptedAdversary(TensorDictModuleBase):
         if self.strategy is not None:
             action = self.commands(td["state"], (self.strategy,))[..., 0, :]
         else:
-            # Rows that are not scripted (learned, pooled) take the first column; callers ignore them.
+            # Only the strategies rows can be coded with are computed; rows that are not scripted
+            # (learned, pooled) take the first column, which callers ignore.
             code = (td["state", "opponent"].squeeze(-1) - 1).clamp(0, len(SCRIPTED_STRATEGIES) - 1)  # [B]
-            action = pick_per_row(self.commands(td["state"]), code)
+            column = self._column_of.to(code.device)[code]
+            action = pick_per_row(self.commands(td["state"], self.among), column)
         td.set((ADV, "action"), action)
         return td
 
@@ -178,7 +234,9 @@ class OpponentMix(TensorDictModuleBase):
 
     def __init__(self, env: EnvConfig, n_navigators: int = 1) -> None:
         super().__init__()
-        self.scripted = ScriptedAdversary(env, n_navigators, None, speed_from_draw=True)
+        self.scripted = ScriptedAdversary(
+            env, n_navigators, None, speed_from_draw=True, among=tuple(env.opponents.strategies)
+        )
         self.in_keys = [*STATE_KEYS, (ADV, "action")]
         self.out_keys = [(ADV, "action")]
 

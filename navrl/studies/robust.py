@@ -85,6 +85,14 @@ RESULT_NEUTRAL_ENV_KEYS = tuple(("lidar", key) for key in LIDAR_RESULT_NEUTRAL_K
 )
 
 
+# Opponent constants that only these scripted strategies read.
+HELD_OUT_CONSTANTS = {
+    "ambush_radius": ("ambush",),
+    "zigzag_angle": ("zigzag",),
+    "zigzag_wavelength": ("zigzag",),
+}
+
+
 def result_relevant_env(cfg: StudyConfig) -> dict[str, Any]:
     """``cfg.env`` as a dict without the RESULT_NEUTRAL_ENV_KEYS."""
     env = dataclasses.asdict(cfg.env)
@@ -98,6 +106,13 @@ def result_relevant_env(cfg: StudyConfig) -> dict[str, Any]:
         # No row draws a pooled opponent: the pool's keys change nothing (and cells cached before
         # they existed stay valid).
         for key in ("pool_fraction", "pool_slots"):
+            opponents.pop(key, None)
+    # The held-out strategies' constants change a cell only where one of their strategies drives
+    # its adversaries (cells cached before they existed stay valid).
+    drawn = set(opponents.get("strategies", [])) if opponents.get("scripted_fraction", 0.0) > 0 else set()
+    drivers = drawn | {cfg.adversary_policy}
+    for key, users in HELD_OUT_CONSTANTS.items():
+        if not drivers & set(users):
             opponents.pop(key, None)
     return env
 

@@ -237,3 +237,76 @@ def test_walkers_cross_where_the_robot_started_and_ignore_it():
     # so in 1.2 s some walkers reach the robot's start point (it spins in place: they hit it).
     assert td["state", "velocity"][:, 1:, 0][td["state", "active"][:, 1:]].sub(1.2).abs().max() < 1e-4
     assert passed.any()
+
+
+def _command(strategy, td, env=None):
+    return ScriptedAdversary(env or EnvConfig(), strategy=strategy)(td)[ADV, "action"][0]
+
+
+def test_ambusher_waits_facing_the_robot_then_intercepts():
+    env = EnvConfig()
+    # Robot 3 m away (> ambush_radius 2 m) behind the ambusher's back: no speed, turn towards it.
+    far = _state([[0, 0, 0], [3, 0, 0]], [[1, 0], [0, 0]], [[6, 0]])
+    cmd = _command("ambush", far)[0]
+    assert cmd[0].abs() < 1e-6 and cmd[1].abs() == env.limits.adversary_omega_max
+    # Within the radius it plays interception.
+    near = _state([[0, 0, 0], [1.5, 1.0, math.pi]], [[1, 0], [0, 0]], [[6, 0]])
+    assert torch.allclose(_command("ambush", near), _command("lead", near))
+
+
+def test_cutoff_aims_at_the_robot_s_line_to_its_goal_not_its_velocity():
+    # Robot at the origin driving +y, goal at (6, 0); the adversary at (4, 0) facing it (-x) at
+    # 1.5 m/s. Were the robot heading for its goal at 1 m/s they would meet at x = 4 - 1.5 t = t,
+    # t = 1.6 s, straight ahead of the adversary: full speed, no turn.
+    td = _state([[0, 0, math.pi / 2], [4, 0, math.pi]], [[1, 0], [0, 0]], [[6, 0]])
+    assert torch.allclose(_command("cutoff", td)[0], torch.tensor([1.5, 0.0]), atol=1e-5)
+    # Interception reads the velocity (+y) instead, so it turns (towards +y: right, facing -x).
+    assert _command("lead", td)[0, 1] < -0.1
+
+
+def test_zigzag_weaves_by_its_distance_to_the_robot():
+    env = EnvConfig()
+    oc = env.opponents
+    # At a quarter wavelength the heading is offset by +zigzag_angle from the bearing to the robot.
+    quarter = _state([[0, 0, 0], [oc.zigzag_wavelength / 4, 0, math.pi]], [[0, 0], [0, 0]], [[6, 0]])
+    v, omega = _command("zigzag", quarter)[0]
+    assert math.isclose(omega.item(), min(2 * oc.zigzag_angle, 1.0), abs_tol=1e-5)
+    assert math.isclose(v.item(), 1.5 * math.cos(oc.zigzag_angle) ** 2, rel_tol=1e-5)
+    # At half a wavelength the offset is 0: pure pursuit, straight at the robot.
+    half = _state([[0, 0, 0], [oc.zigzag_wavelength / 2, 0, math.pi]], [[0, 0], [0, 0]], [[6, 0]])
+    assert torch.allclose(_command("zigzag", half), _command("pursuit", half), atol=1e-5)
+
+
+def test_team_members_play_pursuit_lead_blocker_in_turn():
+    adversaries = [[3, 3, 0], [4, -2, 1.0], [5, 1, 2.0], [2, -3, -1.0]]
+    td = _state([[0, 0, 0], *adversaries], [[1, 0], [0, 0], [0, 0], [0, 0], [0, 0]], [[6, 0]])
+    team = _command("team", td)
+    pursuit, lead, blocker = (_command(s, td) for s in ("pursuit", "lead", "blocker"))
+    assert torch.allclose(team[0], pursuit[0]) and torch.allclose(team[3], pursuit[3])
+    assert torch.allclose(team[1], lead[1]) and torch.allclose(team[2], blocker[2])
+    assert not torch.allclose(team[1], pursuit[1])
+
+
+def test_opponent_mix_computes_only_the_drawn_strategies_and_keeps_their_codes():
+    env = dataclasses.replace(EnvConfig(), opponents=OpponentConfig(strategies=["zigzag", "ambush"]))
+    codes = [1 + SCRIPTED_STRATEGIES.index(s) for s in ("zigzag", "ambush")]
+    rows = [_state([[0, 0, 0], [1.5, 1, 2.0]], [[1, 0], [0, 0]], [[6, 0]], opponent=o) for o in codes]
+    td = torch.cat(rows)
+    td.set((ADV, "action"), torch.zeros(2, 1, 2))
+    out = OpponentMix(env)(td)[ADV, "action"]
+    every = ScriptedAdversary(env, speed_from_draw=True).commands(td["state"])
+    assert torch.allclose(out[0], every[0, :, codes[0] - 1])
+    assert torch.allclose(out[1], every[1, :, codes[1] - 1])
+    with pytest.raises(ValueError, match="dodge"):
+        ScriptedAdversary(env, among=("pursuit", "dodge"))
+
+
+@pytest.mark.parametrize(
+    ("key", "value"), [("ambush_radius", -1.0), ("zigzag_angle", 2.0), ("zigzag_wavelength", 0.0)]
+)
+def test_bad_held_out_constants_name_the_key(key, value):
+    from navrl.config.schema import validate_env
+
+    env = dataclasses.replace(EnvConfig(), opponents=OpponentConfig(**{key: value}))
+    with pytest.raises(ConfigError, match=f"env.opponents.{key}"):
+        validate_env(env)

@@ -255,6 +255,47 @@ def test_cell_keys_ignore_result_neutral_switches_and_see_the_rest():
     assert cell_key(untuned, "chasing", "straight") == cell_key(study, "chasing", "straight")
 
 
+def test_held_out_constants_key_only_the_cells_their_strategies_drive():
+    import dataclasses
+
+    from navrl.studies.robust import cell_key
+
+    study = StudyConfig(kind="robust", controllers=["straight"], scenarios=["chasing"])
+
+    def keyed(driver, **opponents):
+        env = dataclasses.replace(study.env, opponents=dataclasses.replace(study.env.opponents, **opponents))
+        return cell_key(dataclasses.replace(study, env=env, adversary_policy=driver), "chasing", "straight")
+
+    # A pursuit cell cached before the held-out strategies existed keeps its key ...
+    assert keyed("pursuit", zigzag_angle=0.3, ambush_radius=1.0) == keyed("pursuit")
+    # ... while a zigzag or ambush cell sees its own constants, and training draws see theirs.
+    assert keyed("zigzag", zigzag_angle=0.3) != keyed("zigzag")
+    assert keyed("ambush", ambush_radius=1.0) != keyed("ambush")
+    assert keyed("ambush", zigzag_angle=0.3) == keyed("ambush")
+    drawn = {"scripted_fraction": 0.5, "strategies": ["zigzag"]}
+    assert keyed("pursuit", zigzag_angle=0.3, **drawn) != keyed("pursuit", **drawn)
+
+
+def test_the_held_out_suite_composes_and_stays_held_out():
+    """`suite=heldout` selects strategies that no shipped recipe (conf/experiment/) trains against."""
+    from pathlib import Path
+
+    import yaml
+
+    from navrl.config.schema import HELD_OUT_STRATEGIES
+
+    study = load("study.yaml", ["kind=robust", "suite=heldout"])
+    assert [s.kind for s in study.suite.sets] == ["held-out"] * 5
+    assert {s.adversary_policy for s in study.suite.sets} == set(HELD_OUT_STRATEGIES)
+    assert study.suite.cache_dir is None and study.suite.only == []  # study.yaml's keys still apply
+    conf = Path(__file__).resolve().parents[2] / "conf"
+    recipes = [*sorted((conf / "experiment").glob("*.yaml")), *sorted((conf / "ablation").glob("*.yaml"))]
+    for path in [conf / "env" / "default.yaml", *recipes]:
+        text = yaml.safe_load(path.read_text()) or {}
+        strategies = (text.get("env", text).get("opponents") or {}).get("strategies", [])
+        assert not set(strategies) & set(HELD_OUT_STRATEGIES), path
+
+
 def test_the_suite_pins_its_learned_adversaries():
     """Re-shipping navrl_discrete & co. must not change the suite: every learned adversary set names
     an adversaries-only copy under navrl/pretrained/suite/ (scripted drivers need no file)."""

@@ -1,0 +1,17 @@
+# @package suite
+# Held-out strategies (session 39): hand-written adversaries that no shipped recipe trains
+# against (navrl/game/scripted.py's HELD_OUT_STRATEGIES), all at the robot's own speed (1 m/s),
+# exact positions, tau = 1 sizes. They ask whether robustness carries to strategies never met:
+#   navrl-study robust suite=heldout "controllers=[navrl_robust_dagger,cadrl,orca]" \
+#     "scenarios=[chasing,blocking,crossing]" episodes=200
+sets:
+  # waits facing the robot until it is within env.opponents.ambush_radius, then intercepts
+  - {name: ambush_1.0, kind: held-out, adversary_policy: ambush, max_speed: 1.0}
+  # intercepts the robot's straight line to its goal (its intention, not its velocity)
+  - {name: cutoff_1.0, kind: held-out, adversary_policy: cutoff, max_speed: 1.0}
+  # pursuit on a weaving heading (env.opponents.zigzag_angle, zigzag_wavelength)
+  - {name: zigzag_1.0, kind: held-out, adversary_policy: zigzag, max_speed: 1.0}
+  # a mixed team: adversary j plays pursuit, lead, blocker (j mod 3), with the scenario's count ...
+  - {name: team_1.0, kind: held-out, adversary_policy: team, max_speed: 1.0}
+  # ... and five of them (two pursuers, two interceptors, a blocker)
+  - {name: team5_1.0, kind: held-out, adversary_policy: team, max_speed: 1.0, n_adversaries: 5}
