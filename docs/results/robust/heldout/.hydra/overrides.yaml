@@ -1,0 +1,7 @@
+- kind=robust
+- suite=heldout
+- controllers=[navrl_robust_dagger,docs/results/robust/policies/robust_dagger_share40_s1.pt,docs/results/robust/policies/robust_dagger_share40_s2.pt,navrl_robust_long,drlmaca,cadrl,orca,straight]
+- scenarios=[chasing,blocking,crossing]
+- episodes=200
+- suite.from_results=[/tmp/heldout_raw.json]
+- +suite.recipes.robust_dagger=[navrl_robust_dagger,docs/results/robust/policies/robust_dagger_share40_s1.pt,docs/results/robust/policies/robust_dagger_share40_s2.pt]
