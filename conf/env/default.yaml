@@ -64,7 +64,9 @@ opponents:
   charge_radius: 1.0       # m, a blocker charges a robot this close
   arrive_gain: 1.5         # 1/s, a blocker slows near its post
   post_tolerance: 0.15     # m, a blocker on its post faces the robot
-  # Held-out strategies (session 39; conf/suite/heldout.yaml): no shipped recipe trains on them.
+  # Held-out strategies (sessions 39-40; conf/suite/heldout.yaml): no shipped recipe trains on them.
   ambush_radius: 2.0       # m, an ambusher waits until the robot is this close, then intercepts
   zigzag_angle: 0.8        # rad, a zigzag pursuer's largest heading offset
   zigzag_wavelength: 1.5   # m of closing distance per full swing
+  shadow_distance: 1.0     # m, a shadow keeps this far ahead of the robot on its line to the goal
+  pincer_radius: 1.2       # m, pincers take flank slots on a ring this wide around the robot, then charge

@@ -1,5 +1,5 @@
 # @package suite
-# Held-out strategies (session 39): hand-written adversaries that no shipped recipe trains
+# Held-out strategies (sessions 39-40): hand-written adversaries that no shipped recipe trains
 # against (navrl/game/scripted.py's HELD_OUT_STRATEGIES), all at the robot's own speed (1 m/s),
 # exact positions, tau = 1 sizes. They ask whether robustness carries to strategies never met:
 #   navrl-study robust suite=heldout "controllers=[navrl_robust_dagger,cadrl,orca]" \
@@ -15,3 +15,7 @@ sets:
   - {name: team_1.0, kind: held-out, adversary_policy: team, max_speed: 1.0}
   # ... and five of them (two pursuers, two interceptors, a blocker)
   - {name: team5_1.0, kind: held-out, adversary_policy: team, max_speed: 1.0, n_adversaries: 5}
+  # a goalkeeper post that moves with the robot, env.opponents.shadow_distance ahead on its goal line (session 40)
+  - {name: shadow_1.0, kind: held-out, adversary_policy: shadow, max_speed: 1.0}
+  # flank slots on a ring of env.opponents.pincer_radius around the robot, then a charge (session 40)
+  - {name: pincer_1.0, kind: held-out, adversary_policy: pincer, max_speed: 1.0}

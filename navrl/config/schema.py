@@ -177,10 +177,12 @@ class RewardConfig:
 ADVERSARY_CRASH_RULES = ("remove", "end_row")
 # Hand-written adversary strategies (navrl/game/scripted.py); a row's ("state", "opponent") code is
 # 0 for the learned adversaries and 1 + the strategy's index here for a scripted one.
-SCRIPTED_STRATEGIES = ("pursuit", "lead", "blocker", "still", "walker", "ambush", "cutoff", "zigzag", "team")
-# Strategies that no shipped recipe trains against (session 39): the held-out suite
+SCRIPTED_STRATEGIES = (
+    "pursuit", "lead", "blocker", "still", "walker", "ambush", "cutoff", "zigzag", "team", "shadow", "pincer",
+)  # fmt: skip
+# Strategies that no shipped recipe trains against (sessions 39-40): the held-out suite
 # (conf/suite/heldout.yaml) measures how far robustness carries to strategies never met.
-HELD_OUT_STRATEGIES = ("ambush", "cutoff", "zigzag", "team")
+HELD_OUT_STRATEGIES = ("ambush", "cutoff", "zigzag", "team", "shadow", "pincer")
 # What training rows draw from by default (``still``, people standing in the way, and ``walker``,
 # traffic that ignores the robot, are opt-in so that experiment=robust reproduces navrl_robust).
 DEFAULT_TRAINING_STRATEGIES = ("pursuit", "lead", "blocker")
@@ -247,6 +249,8 @@ class OpponentConfig:
     ambush_radius: float = 2.0  # m: an ambusher waits (facing the protagonist) until it is this close
     zigzag_angle: float = 0.8  # rad: a zigzag pursuer's largest heading offset from the protagonist
     zigzag_wavelength: float = 1.5  # m of closing distance per full left-right-left swing
+    shadow_distance: float = 1.0  # m: a shadow keeps this far ahead of the protagonist, on its goal line
+    pincer_radius: float = 1.2  # m: pincers take flank slots on a ring this wide, then charge
 
 
 @dataclass
@@ -442,6 +446,8 @@ def validate_opponents(cfg: OpponentConfig, prefix: str = "env.opponents") -> No
     _check_range(f"{prefix}.ambush_radius", cfg.ambush_radius, 0.0)
     _check_range(f"{prefix}.zigzag_angle", cfg.zigzag_angle, 0.0, math.pi / 2)
     _check_range(f"{prefix}.zigzag_wavelength", cfg.zigzag_wavelength, 0.0, low_open=True)
+    _check_range(f"{prefix}.shadow_distance", cfg.shadow_distance, 0.0)
+    _check_range(f"{prefix}.pincer_radius", cfg.pincer_radius, 0.0, low_open=True)
 
 
 def max_agents(cfg: ScenarioConfig, env: EnvConfig) -> int:

@@ -24,6 +24,12 @@ Held out (HELD_OUT_STRATEGIES: no shipped recipe trains against them; conf/suite
 - ``zigzag``: pursuit along a weaving heading, offset from the protagonist's bearing by
   ``zigzag_angle * sin(2 pi d / zigzag_wavelength)`` where d is its distance to the protagonist.
 - ``team``: a mixed team, adversary j plays pursuit, lead, blocker (j mod 3).
+- ``shadow``: a person who keeps stepping into the robot's way: each adversary holds a point
+  ``shadow_distance`` ahead of the protagonist on its line to the goal (spread ``guard_spacing``
+  sideways), a goalkeeper post that moves with the robot.
+- ``pincer``: a flank attack: adversary j heads for its slot on a ring of ``pincer_radius`` around
+  the protagonist, at the protagonist's heading + pi/2 + 2 pi j / M (the first on its left), and
+  charges (as ``lead``) once inside the ring.
 
 Every strategy drives at ``v_max(tau)`` of the row (the env clips to it anyway); training rows
 scale that by ``speed_scale`` drawn per row (``("state", "opponent_draw")``).
@@ -151,6 +157,19 @@ class ScriptedAdversary(TensorDictModuleBase):
             target = intercept_point(adv[..., :2], robot, robot_velocity, speed, oc.lead_horizon)
             return steer_towards(adv, target, speed, omega_max)
 
+        offsets = (torch.arange(m, device=pose.device, dtype=pose.dtype) - (m - 1) / 2) * oc.guard_spacing
+
+        def hold(post: Tensor, charge: Tensor) -> Tensor:
+            """Drive to ``post`` [*B, M, 2] slowing on arrival and facing the robot there; rows of
+            ``charge`` [*B, M] head for the robot at full speed instead."""
+            target = torch.where(charge[..., None], robot, post)
+            # Hold the post: slow down on arrival instead of circling it.
+            to_post = torch.linalg.vector_norm(target - adv[..., :2], dim=-1)
+            hold_speed = torch.where(charge, speed, speed.minimum(oc.arrive_gain * to_post))
+            # On its post it faces the protagonist rather than spinning about the post.
+            at_post = (to_post < oc.post_tolerance)[..., None]
+            return steer_towards(adv, torch.where(at_post, robot, target), hold_speed, omega_max)
+
         def blocker() -> Tensor:
             # Goalkeeper line: guard_distance from the goal towards the robot (never past half the way).
             to_robot = pose[..., 0, :2] - goal
@@ -159,16 +178,9 @@ class ScriptedAdversary(TensorDictModuleBase):
             side = torch.stack((-along[..., 1], along[..., 0]), -1)
             g_low, g_high = oc.guard_distance
             guard = (g_low + (g_high - g_low) * draw)[..., None].minimum(0.5 * gap)
-            offsets = (torch.arange(m, device=pose.device, dtype=pose.dtype) - (m - 1) / 2) * oc.guard_spacing
             post = (goal + along * guard)[..., None, :] + offsets[:, None] * side[..., None, :]
             near = torch.linalg.vector_norm(adv[..., :2] - robot, dim=-1) < oc.charge_radius
-            target = torch.where(near[..., None], robot, post)
-            # Hold the post: slow down on arrival instead of circling it.
-            to_post = torch.linalg.vector_norm(target - adv[..., :2], dim=-1)
-            block_speed = torch.where(near, speed, speed.minimum(oc.arrive_gain * to_post))
-            # On its post it faces the protagonist rather than spinning about the post.
-            at_post = (to_post < oc.post_tolerance)[..., None]
-            return steer_towards(adv, torch.where(at_post, robot, target), block_speed, omega_max)
+            return hold(post, near)
 
         def still() -> Tensor:  # a person standing in the way
             return adv.new_zeros(*adv.shape[:-1], 2)
@@ -200,6 +212,21 @@ class ScriptedAdversary(TensorDictModuleBase):
             role = (torch.arange(m, device=pose.device) % 3)[:, None, None].expand(m, 1, 2)
             return roles.gather(-2, role.expand(*roles.shape[:-2], 1, 2)).squeeze(-2)
 
+        def shadow() -> Tensor:  # a goalkeeper post shadow_distance ahead of the robot, moving with it
+            to_goal = goal - pose[..., 0, :2]
+            along = to_goal / torch.linalg.vector_norm(to_goal, dim=-1, keepdim=True).clamp_min(1e-6)
+            side = torch.stack((-along[..., 1], along[..., 0]), -1)
+            ahead = pose[..., 0, :2] + along * oc.shadow_distance
+            post = ahead[..., None, :] + offsets[:, None] * side[..., None, :]
+            return hold(post, torch.zeros_like(speed, dtype=torch.bool))
+
+        def pincer() -> Tensor:  # flank slots around the robot, then a charge from inside the ring
+            j = torch.arange(m, device=pose.device, dtype=pose.dtype)
+            angle = pose[..., :1, 2] + math.pi / 2 + 2 * math.pi * j / m  # [*B, M]
+            slot = robot + oc.pincer_radius * torch.stack((angle.cos(), angle.sin()), -1)
+            inside = torch.linalg.vector_norm(adv[..., :2] - robot, dim=-1) < oc.pincer_radius
+            return torch.where(inside[..., None], lead(), steer_towards(adv, slot, speed, omega_max))
+
         by_name = {
             "pursuit": pursuit,
             "lead": lead,
@@ -210,6 +237,8 @@ class ScriptedAdversary(TensorDictModuleBase):
             "cutoff": cutoff,
             "zigzag": zigzag,
             "team": team,
+            "shadow": shadow,
+            "pincer": pincer,
         }
         return torch.stack([by_name[s]() for s in strategies], dim=-2)
 

@@ -90,6 +90,8 @@ HELD_OUT_CONSTANTS = {
     "ambush_radius": ("ambush",),
     "zigzag_angle": ("zigzag",),
     "zigzag_wavelength": ("zigzag",),
+    "shadow_distance": ("shadow",),
+    "pincer_radius": ("pincer",),
 }
 
 

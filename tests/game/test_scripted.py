@@ -287,6 +287,45 @@ def test_team_members_play_pursuit_lead_blocker_in_turn():
     assert not torch.allclose(team[1], pursuit[1])
 
 
+def test_shadows_hold_posts_ahead_of_the_robot_on_its_goal_line():
+    env = EnvConfig()
+    # Robot at the origin heading +x, goal straight up (0, 6): two shadows' posts lie 1 m up the
+    # goal line (not the heading), 0.6 m apart sideways, at (0.3, 1) and (-0.3, 1). Each shadow
+    # stands 2 m above its post facing down: straight ahead at full speed.
+    assert env.opponents.shadow_distance == 1.0 and env.opponents.guard_spacing == 0.6
+    td = _state([[0, 0, 0], [0.3, 3, -math.pi / 2], [-0.3, 3, -math.pi / 2]], [[1, 0], [0, 0], [0, 0]], [[0, 6]])
+    assert torch.allclose(_command("shadow", td), torch.tensor([[1.5, 0.0], [1.5, 0.0]]), atol=1e-5)
+    # On its post (within post_tolerance) it slows to arrive_gain * distance and turns to face
+    # the robot, which lies behind it.
+    on_post = _state([[0, 0, 0], [0.0, 1.05, math.pi / 2]], [[1, 0], [0, 0]], [[0, 6]])
+    v, omega = _command("shadow", on_post)[0]
+    assert v.abs() <= env.opponents.arrive_gain * 0.05 + 1e-6
+    assert math.isclose(omega.abs().item(), env.limits.adversary_omega_max, rel_tol=1e-5)
+    # The post moves with the robot: the same shadow 1 m further up is on its post once the robot
+    # has come 1 m up too.
+    moved = _state([[0, 1, 0], [0.0, 2.05, math.pi / 2]], [[1, 0], [0, 0]], [[0, 6]])
+    assert torch.allclose(_command("shadow", moved), _command("shadow", on_post), atol=1e-5)
+
+
+def test_pincers_take_flank_slots_then_charge_from_inside_the_ring():
+    env = EnvConfig()
+    radius = env.opponents.pincer_radius
+    # Robot at the origin heading +x, three pincers: slots at 90, 210 and 330 degrees on the ring.
+    # Each stands 4 m out on its own slot's ray facing the robot, so its slot lies straight ahead.
+    angles = [math.pi / 2 + 2 * math.pi * j / 3 for j in range(3)]
+    adversaries = [[4 * math.cos(a), 4 * math.sin(a), a + math.pi] for a in angles]
+    td = _state([[0, 0, 0], *adversaries], [[1, 0], [0, 0], [0, 0], [0, 0]], [[6, 0]])
+    assert torch.allclose(_command("pincer", td), torch.tensor([[1.5, 0.0]] * 3), atol=1e-5)
+    # The slots turn with the robot's heading: heading +y puts the first slot at (-1.2, 0), which
+    # the first pincer (above the robot, facing down) must turn right (towards -x) to reach.
+    turned = _state([[0, 0, math.pi / 2], *adversaries], [[1, 0], [0, 0], [0, 0], [0, 0]], [[6, 0]])
+    assert _command("pincer", turned)[0, 1] < -0.1
+    # Inside the ring it intercepts, as lead does.
+    inside = _state([[0, 0, 0], [0.5, 0.5, math.pi]], [[1, 0], [0, 0]], [[6, 0]])
+    assert math.hypot(0.5, 0.5) < radius
+    assert torch.allclose(_command("pincer", inside), _command("lead", inside))
+
+
 def test_opponent_mix_computes_only_the_drawn_strategies_and_keeps_their_codes():
     env = dataclasses.replace(EnvConfig(), opponents=OpponentConfig(strategies=["zigzag", "ambush"]))
     codes = [1 + SCRIPTED_STRATEGIES.index(s) for s in ("zigzag", "ambush")]
@@ -302,7 +341,14 @@ def test_opponent_mix_computes_only_the_drawn_strategies_and_keeps_their_codes()
 
 
 @pytest.mark.parametrize(
-    ("key", "value"), [("ambush_radius", -1.0), ("zigzag_angle", 2.0), ("zigzag_wavelength", 0.0)]
+    ("key", "value"),
+    [
+        ("ambush_radius", -1.0),
+        ("zigzag_angle", 2.0),
+        ("zigzag_wavelength", 0.0),
+        ("shadow_distance", -0.5),
+        ("pincer_radius", 0.0),
+    ],
 )
 def test_bad_held_out_constants_name_the_key(key, value):
     from navrl.config.schema import validate_env
