@@ -293,7 +293,9 @@ def test_shadows_hold_posts_ahead_of_the_robot_on_its_goal_line():
     # goal line (not the heading), 0.6 m apart sideways, at (0.3, 1) and (-0.3, 1). Each shadow
     # stands 2 m above its post facing down: straight ahead at full speed.
     assert env.opponents.shadow_distance == 1.0 and env.opponents.guard_spacing == 0.6
-    td = _state([[0, 0, 0], [0.3, 3, -math.pi / 2], [-0.3, 3, -math.pi / 2]], [[1, 0], [0, 0], [0, 0]], [[0, 6]])
+    td = _state(
+        [[0, 0, 0], [0.3, 3, -math.pi / 2], [-0.3, 3, -math.pi / 2]], [[1, 0], [0, 0], [0, 0]], [[0, 6]]
+    )
     assert torch.allclose(_command("shadow", td), torch.tensor([[1.5, 0.0], [1.5, 0.0]]), atol=1e-5)
     # On its post (within post_tolerance) it slows to arrive_gain * distance and turns to face
     # the robot, which lies behind it.
