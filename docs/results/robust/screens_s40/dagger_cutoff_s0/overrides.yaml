@@ -1,0 +1,4 @@
+- experiment=robust_dagger
+- seed=0
+- env.opponents.strategies=[pursuit,lead,blocker,walker,cutoff]
+- teacher.routes.cutoff=/work/runs/s40/spec_cutoff2/spec_cutoff2.pt
