@@ -1,0 +1,5 @@
+- experiment=robust_dagger
+- seed=0
+- env.opponents.strategies=[pursuit,lead,blocker,walker,cutoff,shadow]
+- teacher.routes.cutoff=/work/runs/s40/spec_cutoff2/spec_cutoff2.pt
+- teacher.routes.shadow=/work/runs/s40/spec_shadow/spec_shadow.pt
