@@ -1,0 +1,3 @@
+- experiment=robust_dagger
+- seed=0
+- teacher.scene=docs/results/robust/policies/robust_spec_shadow.pt
