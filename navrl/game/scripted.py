@@ -37,6 +37,7 @@ scale that by ``speed_scale`` drawn per row (``("state", "opponent_draw")``).
 
 from __future__ import annotations
 
+import functools
 import math
 
 import torch
@@ -146,10 +147,24 @@ class ScriptedAdversary(TensorDictModuleBase):
         speed = speed[..., None].expand(*speed.shape, m)
         robot = pose[..., :1, :2].expand_as(adv[..., :2])
         omega_max = self.env.limits.adversary_omega_max
+        # Strategies built from others (team, ambush, pincer) and the shared geometry below are
+        # cached for this call: each is computed once however many strategies ask for it.
+        once = functools.cache
 
+        @once
+        def robot_distance() -> Tensor:  # [*B, M] m from each adversary to the protagonist
+            return torch.linalg.vector_norm(adv[..., :2] - robot, dim=-1)
+
+        @once
+        def towards_goal() -> Tensor:  # [*B, 2] unit vector from the protagonist to its goal
+            to_goal = goal - pose[..., 0, :2]
+            return to_goal / torch.linalg.vector_norm(to_goal, dim=-1, keepdim=True).clamp_min(1e-6)
+
+        @once
         def pursuit() -> Tensor:
             return steer_towards(adv, robot, speed, omega_max)
 
+        @once
         def lead() -> Tensor:
             heading = pose[..., 0, 2]
             robot_velocity = velocity[..., 0, :1] * torch.stack((heading.cos(), heading.sin()), -1)
@@ -170,6 +185,7 @@ class ScriptedAdversary(TensorDictModuleBase):
             at_post = (to_post < oc.post_tolerance)[..., None]
             return steer_towards(adv, torch.where(at_post, robot, target), hold_speed, omega_max)
 
+        @once
         def blocker() -> Tensor:
             # Goalkeeper line: guard_distance from the goal towards the robot (never past half the way).
             to_robot = pose[..., 0, :2] - goal
@@ -179,8 +195,7 @@ class ScriptedAdversary(TensorDictModuleBase):
             g_low, g_high = oc.guard_distance
             guard = (g_low + (g_high - g_low) * draw)[..., None].minimum(0.5 * gap)
             post = (goal + along * guard)[..., None, :] + offsets[:, None] * side[..., None, :]
-            near = torch.linalg.vector_norm(adv[..., :2] - robot, dim=-1) < oc.charge_radius
-            return hold(post, near)
+            return hold(post, robot_distance() < oc.charge_radius)
 
         def still() -> Tensor:  # a person standing in the way
             return adv.new_zeros(*adv.shape[:-1], 2)
@@ -189,14 +204,12 @@ class ScriptedAdversary(TensorDictModuleBase):
             return torch.stack((speed, torch.zeros_like(speed)), -1)
 
         def ambush() -> Tensor:  # waits facing the robot, intercepts once it is near
-            near = torch.linalg.vector_norm(adv[..., :2] - robot, dim=-1) < oc.ambush_radius
+            near = robot_distance() < oc.ambush_radius
             waiting = steer_towards(adv, robot, torch.zeros_like(speed), omega_max)
             return torch.where(near[..., None], lead(), waiting)
 
         def cutoff() -> Tensor:  # intercepts the robot's straight line to its goal
-            to_goal = goal - pose[..., 0, :2]
-            direction = to_goal / torch.linalg.vector_norm(to_goal, dim=-1, keepdim=True).clamp_min(1e-6)
-            intended = (direction * self.env.limits.navigator_v_max)[..., None, :].expand_as(robot)
+            intended = (towards_goal() * self.env.limits.navigator_v_max)[..., None, :].expand_as(robot)
             target = intercept_point(adv[..., :2], robot, intended, speed, oc.lead_horizon)
             return steer_towards(adv, target, speed, omega_max)
 
@@ -213,8 +226,7 @@ class ScriptedAdversary(TensorDictModuleBase):
             return roles.gather(-2, role.expand(*roles.shape[:-2], 1, 2)).squeeze(-2)
 
         def shadow() -> Tensor:  # a goalkeeper post shadow_distance ahead of the robot, moving with it
-            to_goal = goal - pose[..., 0, :2]
-            along = to_goal / torch.linalg.vector_norm(to_goal, dim=-1, keepdim=True).clamp_min(1e-6)
+            along = towards_goal()
             side = torch.stack((-along[..., 1], along[..., 0]), -1)
             ahead = pose[..., 0, :2] + along * oc.shadow_distance
             post = ahead[..., None, :] + offsets[:, None] * side[..., None, :]
@@ -224,7 +236,7 @@ class ScriptedAdversary(TensorDictModuleBase):
             j = torch.arange(m, device=pose.device, dtype=pose.dtype)
             angle = pose[..., :1, 2] + math.pi / 2 + 2 * math.pi * j / m  # [*B, M]
             slot = robot + oc.pincer_radius * torch.stack((angle.cos(), angle.sin()), -1)
-            inside = torch.linalg.vector_norm(adv[..., :2] - robot, dim=-1) < oc.pincer_radius
+            inside = robot_distance() < oc.pincer_radius
             return torch.where(inside[..., None], lead(), steer_towards(adv, slot, speed, omega_max))
 
         by_name = {
