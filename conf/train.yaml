@@ -83,7 +83,7 @@ teacher:
   # Distillation of specialists: the rows whose adversaries are of a kind get that kind's teacher
   # (the same names as controller), e.g. teacher.routes.pursuit=runs/pursuit/policy.pt; the rows
   # no route takes get `controller`, or no imitation when it is null.
-  routes: {learned: null, pursuit: null, lead: null, blocker: null, still: null, walker: null, ambush: null, cutoff: null, zigzag: null, team: null, shadow: null, pincer: null, pool: null}
+  routes: {learned: null, pursuit: null, lead: null, blocker: null, still: null, walker: null, ambush: null, cutoff: null, zigzag: null, team: null, shadow: null, pincer: null, procedural: null, orbit: null, mirror: null, pool: null}
   weight: 1.0
   until: 0.5
   # mix: imitation added to PPO's loss; imitate: the navigator actor learns from the teachers only

@@ -70,3 +70,15 @@ opponents:
   zigzag_wavelength: 1.5   # m of closing distance per full swing
   shadow_distance: 1.0     # m, a shadow keeps this far ahead of the robot on its line to the goal
   pincer_radius: 1.2       # m, pincers take flank slots on a ring this wide around the robot, then charge
+  orbit_radius: 0.9        # m, orbiters circle the robot this far out (session 41)
+  orbit_sweep: 0.7         # rad, an orbiter aims this far round the ring ahead of its bearing
+  # The procedural family (session 41, a training strategy): each adversary of each row draws its
+  # constants uniformly from these [low, high] ranges (navrl/game/scripted.py).
+  procedural:
+    lead_time: [0.0, 2.5]      # s it aims ahead of the robot ...
+    goal_weight: [0.0, 1.0]    # ... along its velocity (0) or its straight line to the goal (1)
+    ahead: [-0.5, 1.5]         # m further along the robot's goal line
+    flank: [-1.5, 1.5]         # m sideways of it
+    charge_radius: [0.3, 1.5]  # m, closer than this it charges the robot
+    wait_share: 0.25           # adversaries that stand still facing the robot ...
+    wait_radius: [1.5, 3.0]    # ... until it is this near (m)

@@ -19,3 +19,7 @@ sets:
   - {name: shadow_1.0, kind: held-out, adversary_policy: shadow, max_speed: 1.0}
   # flank slots on a ring of env.opponents.pincer_radius around the robot, then a charge (session 40)
   - {name: pincer_1.0, kind: held-out, adversary_policy: pincer, max_speed: 1.0}
+  # circles the robot on a ring of env.opponents.orbit_radius, crossing its way (session 41)
+  - {name: orbit_1.0, kind: held-out, adversary_policy: orbit, max_speed: 1.0}
+  # heads for the robot's reflection through its goal: they meet at the goal (session 41)
+  - {name: mirror_1.0, kind: held-out, adversary_policy: mirror, max_speed: 1.0}

@@ -179,10 +179,13 @@ ADVERSARY_CRASH_RULES = ("remove", "end_row")
 # 0 for the learned adversaries and 1 + the strategy's index here for a scripted one.
 SCRIPTED_STRATEGIES = (
     "pursuit", "lead", "blocker", "still", "walker", "ambush", "cutoff", "zigzag", "team", "shadow", "pincer",
+    "procedural", "orbit", "mirror",
 )  # fmt: skip
 # Strategies that no shipped recipe trains against (sessions 39-40): the held-out suite
 # (conf/suite/heldout.yaml) measures how far robustness carries to strategies never met.
-HELD_OUT_STRATEGIES = ("ambush", "cutoff", "zigzag", "team", "shadow", "pincer")
+# ``orbit`` and ``mirror`` (session 41) were written before any policy trained on ``procedural``, the
+# continuous family that spans most of the first six: they test what training on a family carries to.
+HELD_OUT_STRATEGIES = ("ambush", "cutoff", "zigzag", "team", "shadow", "pincer", "orbit", "mirror")
 # What training rows draw from by default (``still``, people standing in the way, and ``walker``,
 # traffic that ignores the robot, are opt-in so that experiment=robust reproduces navrl_robust).
 DEFAULT_TRAINING_STRATEGIES = ("pursuit", "lead", "blocker")
@@ -222,6 +225,22 @@ def opponent_codes(cfg: OpponentConfig) -> int:
 
 
 @dataclass
+class ProceduralConfig:
+    """The ``procedural`` strategy's family: each adversary of each row draws its own constants
+    uniformly from these ranges (``[low, high]``; low == high fixes one), so one strategy name
+    spans pursuit, interception, cut-offs, moving goalkeepers, flankers and ambushes."""
+
+    lead_time: list[float] = field(default_factory=lambda: [0.0, 2.5])  # s it aims ahead of the robot
+    # 0: aims along the robot's velocity; 1: along its straight line to the goal at top speed
+    goal_weight: list[float] = field(default_factory=lambda: [0.0, 1.0])
+    ahead: list[float] = field(default_factory=lambda: [-0.5, 1.5])  # m further along the goal line
+    flank: list[float] = field(default_factory=lambda: [-1.5, 1.5])  # m sideways of the goal line
+    charge_radius: list[float] = field(default_factory=lambda: [0.3, 1.5])  # m: closer, it charges
+    wait_share: float = 0.25  # adversaries that stand still, facing the robot, until it comes near
+    wait_radius: list[float] = field(default_factory=lambda: [1.5, 3.0])  # m: how near
+
+
+@dataclass
 class OpponentConfig:
     """Who drives the adversaries of a training row, and the scripted strategies' constants.
 
@@ -251,6 +270,9 @@ class OpponentConfig:
     zigzag_wavelength: float = 1.5  # m of closing distance per full left-right-left swing
     shadow_distance: float = 1.0  # m: a shadow keeps this far ahead of the protagonist, on its goal line
     pincer_radius: float = 1.2  # m: pincers take flank slots on a ring this wide, then charge
+    orbit_radius: float = 0.9  # m: orbiters circle the protagonist this far out
+    orbit_sweep: float = 0.7  # rad: how far round the ring an orbiter aims ahead of its bearing
+    procedural: ProceduralConfig = field(default_factory=ProceduralConfig)
 
 
 @dataclass
@@ -448,6 +470,16 @@ def validate_opponents(cfg: OpponentConfig, prefix: str = "env.opponents") -> No
     _check_range(f"{prefix}.zigzag_wavelength", cfg.zigzag_wavelength, 0.0, low_open=True)
     _check_range(f"{prefix}.shadow_distance", cfg.shadow_distance, 0.0)
     _check_range(f"{prefix}.pincer_radius", cfg.pincer_radius, 0.0, low_open=True)
+    _check_range(f"{prefix}.orbit_radius", cfg.orbit_radius, 0.0, low_open=True)
+    _check_range(f"{prefix}.orbit_sweep", cfg.orbit_sweep, 0.0, math.pi / 2, low_open=True)
+    pc, key = cfg.procedural, f"{prefix}.procedural"
+    _check_pair(f"{key}.lead_time", pc.lead_time, 0.0)
+    _check_pair(f"{key}.goal_weight", pc.goal_weight, 0.0, 1.0)
+    _check_pair(f"{key}.ahead", pc.ahead, -math.inf)
+    _check_pair(f"{key}.flank", pc.flank, -math.inf)
+    _check_pair(f"{key}.charge_radius", pc.charge_radius, 0.0)
+    _check_range(f"{key}.wait_share", pc.wait_share, 0.0, 1.0)
+    _check_pair(f"{key}.wait_radius", pc.wait_radius, 0.0)
 
 
 def max_agents(cfg: ScenarioConfig, env: EnvConfig) -> int:

@@ -15,6 +15,13 @@ Strategies (agents ordered navigators first; the protagonist is agent 0):
 - ``walker``: crossing traffic that ignores the robot: it walks straight on along the heading it
   has (omega 0). Adversaries start facing the protagonist's start, so walkers converge on where the
   robot was, from the paradigm's directions, as other robots converge on the centre of a circle swap.
+- ``procedural``: a continuous family (``opponents.procedural``): each adversary of each row draws
+  its own constants and holds a post ``lead_time`` s ahead of the protagonist along a blend of its
+  velocity and its straight line to the goal (``goal_weight``), shifted ``ahead`` along the goal
+  line and ``flank`` sideways, charging once within ``charge_radius``; a ``wait_share`` of them
+  stand still until the protagonist is within ``wait_radius``. The draws come from a hash of the
+  row's goal and ``opponent_draw``, so they are fixed for an episode and differ between rows in
+  evaluation too (where every row's ``opponent_draw`` is 0.5).
 
 Held out (HELD_OUT_STRATEGIES: no shipped recipe trains against them; conf/suite/heldout.yaml):
 - ``ambush``: waits where it stands, turning to face the protagonist, until the protagonist comes
@@ -30,6 +37,12 @@ Held out (HELD_OUT_STRATEGIES: no shipped recipe trains against them; conf/suite
 - ``pincer``: a flank attack: adversary j heads for its slot on a ring of ``pincer_radius`` around
   the protagonist, at the protagonist's heading + pi/2 + 2 pi j / M (the first on its left), and
   charges (as ``lead``) once inside the ring.
+- ``orbit``: circles the protagonist: each adversary aims at the point ``orbit_radius`` from the
+  protagonist, ``orbit_sweep`` round the ring from its own bearing (even-numbered ones
+  anticlockwise, odd ones clockwise), so it spirals in and then keeps crossing the robot's way.
+- ``mirror``: walks to meet the protagonist at its goal: heads for the protagonist's reflection
+  through the goal (spread ``guard_spacing`` sideways), which reaches the goal when the protagonist
+  does; it walks away first when the robot is far and turns back as it comes.
 
 Every strategy drives at ``v_max(tau)`` of the row (the env clips to it anyway); training rows
 scale that by ``speed_scale`` drawn per row (``("state", "opponent_draw")``).
@@ -90,6 +103,22 @@ def intercept_point(
     t = torch.where(a.abs() < 1e-6, t_lin, t_quad)
     t = torch.where(torch.isfinite(t) & (t >= 0), t, torch.full_like(t, horizon)).clamp(0.0, horizon)
     return target + target_velocity * t[..., None]
+
+
+def row_uniforms(goal: Tensor, draw: Tensor, m: int, n: int) -> Tensor:
+    """``n`` uniforms in [0, 1) per adversary ``[*B, m, n]``, a deterministic hash of each row's goal
+    ``[*B, 2]`` (m, at mm resolution) and ``draw [*B]``: fixed within an episode, different
+    between rows and between adversaries, on any device."""
+    mask = 0xFFFFFFFF
+    cells = (goal * 1000).round().long()
+    seed = cells[..., 0] * 73856093 ^ cells[..., 1] * 19349663 ^ (draw * 2**24).long() * 83492791
+    j = torch.arange(m, device=goal.device)[:, None] * 2654435761
+    k = torch.arange(n, device=goal.device) * 40503
+    x = (seed[..., None, None] + j + k) & mask
+    for _ in range(2):  # two rounds of a 32-bit integer mix (multiply, xor-shift)
+        x = ((x ^ (x >> 16)) * 0x45D9F3B) & mask
+    x = x ^ (x >> 16)
+    return x.to(goal.dtype) / 2.0**32
 
 
 def pick_per_row(commands: Tensor, column: Tensor) -> Tensor:
@@ -165,11 +194,14 @@ class ScriptedAdversary(TensorDictModuleBase):
             return steer_towards(adv, robot, speed, omega_max)
 
         @once
-        def lead() -> Tensor:
+        def robot_velocity() -> Tensor:  # [*B, M, 2] m/s, the protagonist's velocity vector
             heading = pose[..., 0, 2]
-            robot_velocity = velocity[..., 0, :1] * torch.stack((heading.cos(), heading.sin()), -1)
-            robot_velocity = robot_velocity[..., None, :].expand_as(robot)
-            target = intercept_point(adv[..., :2], robot, robot_velocity, speed, oc.lead_horizon)
+            moving = velocity[..., 0, :1] * torch.stack((heading.cos(), heading.sin()), -1)
+            return moving[..., None, :].expand_as(robot)
+
+        @once
+        def lead() -> Tensor:
+            target = intercept_point(adv[..., :2], robot, robot_velocity(), speed, oc.lead_horizon)
             return steer_towards(adv, target, speed, omega_max)
 
         offsets = (torch.arange(m, device=pose.device, dtype=pose.dtype) - (m - 1) / 2) * oc.guard_spacing
@@ -239,6 +271,43 @@ class ScriptedAdversary(TensorDictModuleBase):
             inside = robot_distance() < oc.pincer_radius
             return torch.where(inside[..., None], lead(), steer_towards(adv, slot, speed, omega_max))
 
+        def procedural() -> Tensor:  # one post per adversary from its own draw of the family
+            pc = oc.procedural
+            u = row_uniforms(goal, draw, m, 7).unbind(-1)  # each [*B, M]
+
+            def drawn(bounds: list[float], x: Tensor) -> Tensor:
+                return bounds[0] + (bounds[1] - bounds[0]) * x
+
+            along = towards_goal()[..., None, :]
+            side = torch.stack((-along[..., 1], along[..., 0]), -1)
+            intended = along * self.env.limits.navigator_v_max
+            weight = drawn(pc.goal_weight, u[1])[..., None]
+            aim = (1 - weight) * robot_velocity() + weight * intended
+            post = (
+                robot
+                + drawn(pc.lead_time, u[0])[..., None] * aim
+                + drawn(pc.ahead, u[2])[..., None] * along
+                + drawn(pc.flank, u[3])[..., None] * side
+            )
+            command = hold(post, robot_distance() < drawn(pc.charge_radius, u[4]))
+            waiting = (u[5] < pc.wait_share) & (robot_distance() > drawn(pc.wait_radius, u[6]))
+            facing = steer_towards(adv, robot, torch.zeros_like(speed), omega_max)
+            return torch.where(waiting[..., None], facing, command)
+
+        def orbit() -> Tensor:
+            bearing = adv[..., :2] - robot
+            sign = 1.0 - 2.0 * (torch.arange(m, device=pose.device) % 2).to(pose.dtype)  # +, -, +, ...
+            angle = torch.atan2(bearing[..., 1], bearing[..., 0]) + sign * oc.orbit_sweep
+            target = robot + oc.orbit_radius * torch.stack((angle.cos(), angle.sin()), -1)
+            return steer_towards(adv, target, speed, omega_max)
+
+        def mirror() -> Tensor:
+            along = towards_goal()
+            side = torch.stack((-along[..., 1], along[..., 0]), -1)
+            reflection = 2 * goal - pose[..., 0, :2]
+            target = reflection[..., None, :] + offsets[:, None] * side[..., None, :]
+            return steer_towards(adv, target, speed, omega_max)
+
         by_name = {
             "pursuit": pursuit,
             "lead": lead,
@@ -251,6 +320,9 @@ class ScriptedAdversary(TensorDictModuleBase):
             "team": team,
             "shadow": shadow,
             "pincer": pincer,
+            "procedural": procedural,
+            "orbit": orbit,
+            "mirror": mirror,
         }
         return torch.stack([by_name[s]() for s in strategies], dim=-2)
 

@@ -92,6 +92,9 @@ HELD_OUT_CONSTANTS = {
     "zigzag_wavelength": ("zigzag",),
     "shadow_distance": ("shadow",),
     "pincer_radius": ("pincer",),
+    "orbit_radius": ("orbit",),
+    "orbit_sweep": ("orbit",),
+    "procedural": ("procedural",),
 }
 
 

@@ -9,9 +9,16 @@ import pytest
 import torch
 from tensordict import TensorDict
 
-from navrl.config.schema import SCRIPTED_STRATEGIES, ConfigError, EnvConfig, GameConfig, OpponentConfig
+from navrl.config.schema import (
+    SCRIPTED_STRATEGIES,
+    ConfigError,
+    EnvConfig,
+    GameConfig,
+    OpponentConfig,
+    ProceduralConfig,
+)
 from navrl.game import NavigationGame
-from navrl.game.scripted import OpponentMix, ScriptedAdversary, intercept_point, steer_towards
+from navrl.game.scripted import OpponentMix, ScriptedAdversary, intercept_point, row_uniforms, steer_towards
 
 ADV = "adversary"
 
@@ -350,6 +357,8 @@ def test_opponent_mix_computes_only_the_drawn_strategies_and_keeps_their_codes()
         ("zigzag_wavelength", 0.0),
         ("shadow_distance", -0.5),
         ("pincer_radius", 0.0),
+        ("orbit_radius", 0.0),
+        ("orbit_sweep", 2.0),
     ],
 )
 def test_bad_held_out_constants_name_the_key(key, value):
@@ -358,3 +367,84 @@ def test_bad_held_out_constants_name_the_key(key, value):
     env = dataclasses.replace(EnvConfig(), opponents=OpponentConfig(**{key: value}))
     with pytest.raises(ConfigError, match=f"env.opponents.{key}"):
         validate_env(env)
+
+
+def _procedural_env(**ranges):
+    """EnvConfig whose procedural family is fixed to single values (``[x, x]``) where given."""
+    fixed = {"lead_time": [0.0, 0.0], "goal_weight": [0.0, 0.0], "ahead": [0.0, 0.0], "flank": [0.0, 0.0]}
+    fixed |= {"charge_radius": [0.1, 0.1], "wait_share": 0.0}
+    fixed |= ranges
+    return dataclasses.replace(EnvConfig(), opponents=OpponentConfig(procedural=ProceduralConfig(**fixed)))
+
+
+def test_procedural_posts_follow_the_drawn_constants_by_hand():
+    # Robot at the origin heading +x at 0.5 m/s, goal at (4, 0): the goal line is +x, its left +y.
+    # lead_time 2 s along the velocity and flank 1 m: post (1, 1). The adversary stands 3 m above
+    # it facing down, so it drives straight ahead at full speed (1.5 m/s at tau 1).
+    env = _procedural_env(lead_time=[2.0, 2.0], flank=[1.0, 1.0])
+    td = _state([[0, 0, 0], [1, 4, -math.pi / 2]], [[0.5, 0], [0, 0]], [[4, 0]])
+    assert torch.allclose(_command("procedural", td, env), torch.tensor([[1.5, 0.0]]), atol=1e-5)
+    # goal_weight 1 aims along the straight line to the goal at the navigator's top speed instead
+    # (1 m/s: post (2, 1)); ahead 1 m shifts it to (3, 1).
+    v_max = env.limits.navigator_v_max
+    env = _procedural_env(lead_time=[2.0, 2.0], flank=[1.0, 1.0], goal_weight=[1.0, 1.0], ahead=[1.0, 1.0])
+    td = _state([[0, 0, 0], [1 + 2 * v_max, 4, -math.pi / 2]], [[0.5, 0], [0, 0]], [[4, 0]])
+    assert torch.allclose(_command("procedural", td, env), torch.tensor([[1.5, 0.0]]), atol=1e-5)
+    # Facing -x, its post below it lies to its left: it turns anticlockwise towards it.
+    td = _state([[0, 0, 0], [1 + 2 * v_max, 4, math.pi]], [[0.5, 0], [0, 0]], [[4, 0]])
+    assert _command("procedural", td, env)[0, 1] > 0.1
+
+
+def test_procedural_charges_inside_its_radius_and_waits_outside_its_wait_radius():
+    near = _state([[0, 0, 0], [1, 0.5, 2.0]], [[0.5, 0], [0, 0]], [[4, 0]])
+    charging = _procedural_env(flank=[1.0, 1.0], charge_radius=[2.0, 2.0])
+    assert torch.allclose(_command("procedural", near, charging), _command("pursuit", near))
+    holding = _procedural_env(flank=[1.0, 1.0])
+    assert not torch.allclose(_command("procedural", near, holding), _command("pursuit", near))
+    # Every adversary waits (wait_share 1) until the robot is within 2 m: at 3 m it stands still
+    # turning to face the robot, at 1.1 m it plays the family's post as before.
+    waiting = _procedural_env(flank=[1.0, 1.0], wait_share=1.0, wait_radius=[2.0, 2.0])
+    far = _state([[0, 0, 0], [3, 0, 0]], [[0.5, 0], [0, 0]], [[4, 0]])
+    v, omega = _command("procedural", far, waiting)[0]
+    assert v == 0.0 and omega.abs() > 0.1
+    assert torch.allclose(_command("procedural", near, waiting), _command("procedural", near, holding))
+
+
+def test_procedural_draws_are_fixed_per_episode_and_differ_between_rows_and_adversaries():
+    g = torch.Generator().manual_seed(0)
+    goal = torch.rand(512, 2, generator=g) * 8 - 4
+    draw = torch.full((512,), 0.5)  # evaluation rows all carry 0.5
+    u = row_uniforms(goal, draw, 3, 7)
+    assert u.shape == (512, 3, 7) and u.min() >= 0 and u.max() <= 1
+    assert torch.equal(u, row_uniforms(goal.clone(), draw.clone(), 3, 7))  # deterministic
+    assert abs(u.mean().item() - 0.5) < 0.02 and abs(u.std().item() - 12**-0.5) < 0.02  # ~U[0, 1]
+    assert (u[:, 0] != u[:, 1]).float().mean() > 0.99  # adversaries draw apart
+    assert (u[1:] != u[:-1]).float().mean() > 0.99  # rows draw apart
+    assert abs(torch.corrcoef(u.reshape(-1, 7).T)[0, 1:].abs().max().item()) < 0.06  # constants apart
+    # opponent_draw alone (training rows, one goal) also moves every constant.
+    other = row_uniforms(goal, torch.full((512,), 0.25), 3, 7)
+    assert (other != u).float().mean() > 0.99
+
+
+def test_orbiters_aim_round_the_ring_in_alternating_directions():
+    env = EnvConfig()
+    r, sweep = env.opponents.orbit_radius, env.opponents.orbit_sweep
+    # Robot at the origin; orbiter 0 at (2, 0) aims anticlockwise, orbiter 1 at (-2, 0) clockwise.
+    targets = [
+        (r * math.cos(sweep), r * math.sin(sweep)),
+        (r * math.cos(math.pi - sweep), r * math.sin(math.pi - sweep)),
+    ]
+    headings = [math.atan2(ty - 0, tx - x) for (tx, ty), x in zip(targets, (2, -2), strict=True)]
+    td = _state([[0, 0, 0], [2, 0, headings[0]], [-2, 0, headings[1]]], [[1, 0], [0, 0], [0, 0]], [[6, 0]])
+    assert torch.allclose(_command("orbit", td), torch.tensor([[1.5, 0.0], [1.5, 0.0]]), atol=1e-5)
+    assert headings[0] > math.pi / 2 and headings[1] < math.pi / 2  # one goes up-left, one up-right
+
+
+def test_mirrors_head_for_the_robots_reflection_through_its_goal():
+    # Robot at the origin, goal (4, 0): reflection (8, 0), two mirrors' targets 0.6 m apart
+    # sideways, (8, -0.3) and (8, 0.3). Each stands 2 m beyond its target facing it.
+    td = _state([[0, 0, 0], [10, -0.3, math.pi], [10, 0.3, math.pi]], [[1, 0], [0, 0], [0, 0]], [[4, 0]])
+    assert torch.allclose(_command("mirror", td), torch.tensor([[1.5, 0.0], [1.5, 0.0]]), atol=1e-5)
+    # Once the robot stands on its goal the target is the goal itself.
+    there = _state([[4, 0, 0], [6, 0, math.pi]], [[1, 0], [0, 0]], [[4, 0]])
+    assert torch.allclose(_command("mirror", there), torch.tensor([[1.5, 0.0]]), atol=1e-5)
