@@ -70,7 +70,7 @@ opponents:
   zigzag_wavelength: 1.5   # m of closing distance per full swing
   shadow_distance: 1.0     # m, a shadow keeps this far ahead of the robot on its line to the goal
   pincer_radius: 1.2       # m, pincers take flank slots on a ring this wide around the robot, then charge
-  orbit_radius: 0.9        # m, orbiters circle the robot this far out (session 41)
+  orbit_radius: 0.5        # m, orbiters circle the robot this far out (session 42: at 0.9 m a robot that ignores them passed 81 / 48 / 100%)
   orbit_sweep: 0.7         # rad, an orbiter aims this far round the ring ahead of its bearing
   # The procedural family (session 41, a training strategy): each adversary of each row draws its
   # constants uniformly from these [low, high] ranges (navrl/game/scripted.py).

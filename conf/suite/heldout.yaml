@@ -21,5 +21,9 @@ sets:
   - {name: pincer_1.0, kind: held-out, adversary_policy: pincer, max_speed: 1.0}
   # circles the robot on a ring of env.opponents.orbit_radius, crossing its way (session 41)
   - {name: orbit_1.0, kind: held-out, adversary_policy: orbit, max_speed: 1.0}
-  # heads for the robot's reflection through its goal: they meet at the goal (session 41)
+  # heads for the robot's reflection through its goal, they meet at the goal; charges within env.opponents.charge_radius (session 41-42)
   - {name: mirror_1.0, kind: held-out, adversary_policy: mirror, max_speed: 1.0}
+  # the procedural family (env.opponents.procedural, session 42): every adversary of every episode
+  # draws its own post from continuous ranges, so the set is many strategies, none hand-picked.
+  # It is a training strategy, but no shipped recipe trains on it.
+  - {name: procedural_1.0, kind: held-out, adversary_policy: procedural, max_speed: 1.0}

@@ -184,8 +184,11 @@ SCRIPTED_STRATEGIES = (
 # Strategies that no shipped recipe trains against (sessions 39-40): the held-out suite
 # (conf/suite/heldout.yaml) measures how far robustness carries to strategies never met.
 # ``orbit`` and ``mirror`` (session 41) were written before any policy trained on ``procedural``, the
-# continuous family that spans most of the first six: they test what training on a family carries to.
-HELD_OUT_STRATEGIES = ("ambush", "cutoff", "zigzag", "team", "shadow", "pincer", "orbit", "mirror")
+# continuous family that spans most of the first six; ``procedural`` itself stays held out because
+# training on it did not help (session 42, docs/results.md): it is the suite's randomised set.
+HELD_OUT_STRATEGIES = (
+    "ambush", "cutoff", "zigzag", "team", "shadow", "pincer", "orbit", "mirror", "procedural",
+)  # fmt: skip
 # What training rows draw from by default (``still``, people standing in the way, and ``walker``,
 # traffic that ignores the robot, are opt-in so that experiment=robust reproduces navrl_robust).
 DEFAULT_TRAINING_STRATEGIES = ("pursuit", "lead", "blocker")
@@ -270,7 +273,7 @@ class OpponentConfig:
     zigzag_wavelength: float = 1.5  # m of closing distance per full left-right-left swing
     shadow_distance: float = 1.0  # m: a shadow keeps this far ahead of the protagonist, on its goal line
     pincer_radius: float = 1.2  # m: pincers take flank slots on a ring this wide, then charge
-    orbit_radius: float = 0.9  # m: orbiters circle the protagonist this far out
+    orbit_radius: float = 0.5  # m: orbiters circle the protagonist this far out
     orbit_sweep: float = 0.7  # rad: how far round the ring an orbiter aims ahead of its bearing
     procedural: ProceduralConfig = field(default_factory=ProceduralConfig)
 

@@ -21,7 +21,8 @@ Strategies (agents ordered navigators first; the protagonist is agent 0):
   line and ``flank`` sideways, charging once within ``charge_radius``; a ``wait_share`` of them
   stand still until the protagonist is within ``wait_radius``. The draws come from a hash of the
   row's goal and ``opponent_draw``, so they are fixed for an episode and differ between rows in
-  evaluation too (where every row's ``opponent_draw`` is 0.5).
+  evaluation too (where every row's ``opponent_draw`` is 0.5). It is held out as well (session 42): no
+  shipped recipe trains on it, and the suite's ``procedural_1.0`` is its randomised set.
 
 Held out (HELD_OUT_STRATEGIES: no shipped recipe trains against them; conf/suite/heldout.yaml):
 - ``ambush``: waits where it stands, turning to face the protagonist, until the protagonist comes
@@ -42,7 +43,8 @@ Held out (HELD_OUT_STRATEGIES: no shipped recipe trains against them; conf/suite
   anticlockwise, odd ones clockwise), so it spirals in and then keeps crossing the robot's way.
 - ``mirror``: walks to meet the protagonist at its goal: heads for the protagonist's reflection
   through the goal (spread ``guard_spacing`` sideways), which reaches the goal when the protagonist
-  does; it walks away first when the robot is far and turns back as it comes.
+  does; it walks away first when the robot is far and turns back as it comes, and charges (as
+  ``blocker``) once the robot is within ``charge_radius``.
 
 Every strategy drives at ``v_max(tau)`` of the row (the env clips to it anyway); training rows
 scale that by ``speed_scale`` drawn per row (``("state", "opponent_draw")``).
@@ -306,7 +308,7 @@ class ScriptedAdversary(TensorDictModuleBase):
             side = torch.stack((-along[..., 1], along[..., 0]), -1)
             reflection = 2 * goal - pose[..., 0, :2]
             target = reflection[..., None, :] + offsets[:, None] * side[..., None, :]
-            return steer_towards(adv, target, speed, omega_max)
+            return hold(target, robot_distance() < oc.charge_radius)
 
         by_name = {
             "pursuit": pursuit,

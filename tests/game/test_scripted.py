@@ -448,3 +448,6 @@ def test_mirrors_head_for_the_robots_reflection_through_its_goal():
     # Once the robot stands on its goal the target is the goal itself.
     there = _state([[4, 0, 0], [6, 0, math.pi]], [[1, 0], [0, 0]], [[4, 0]])
     assert torch.allclose(_command("mirror", there), torch.tensor([[1.5, 0.0]]), atol=1e-5)
+    # Within charge_radius (1 m) of the robot it charges, as a blocker: it heads for the robot.
+    near = _state([[0, 0, 0], [0.5, 0.5, 0.0]], [[1, 0], [0, 0]], [[4, 0]])
+    assert torch.allclose(_command("mirror", near), _command("pursuit", near))

@@ -285,7 +285,7 @@ def test_the_held_out_suite_composes_and_stays_held_out():
     from navrl.config.schema import HELD_OUT_STRATEGIES
 
     study = load("study.yaml", ["kind=robust", "suite=heldout"])
-    assert [s.kind for s in study.suite.sets] == ["held-out"] * 9
+    assert [s.kind for s in study.suite.sets] == ["held-out"] * 10
     assert {s.adversary_policy for s in study.suite.sets} == set(HELD_OUT_STRATEGIES)
     assert study.suite.cache_dir is None and study.suite.only == []  # study.yaml's keys still apply
     conf = Path(__file__).resolve().parents[2] / "conf"

@@ -1,0 +1,13 @@
+- experiment=robust_long
+- init_from=navrl_robust_dagger
+- schedule=constant
+- iterations=100
+- seed=0
+- env.opponents.scripted_fraction=1.0
+- env.opponents.speed_scale=[0.6667,1.0]
+- env.opponents.pool_fraction=0.0
+- env.opponents.tau_rehearsal=0.0
+- algo.train_adversaries=false
+- validation.scenes=[]
+- env.opponents.strategies=[procedural]
+- validation.opponents=[procedural]
