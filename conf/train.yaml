@@ -101,6 +101,10 @@ teacher:
   # The self-play rows' (scene_rows) teacher: a shipped policy or path/to/policy.pt, e.g. the one
   # init_from loads, so that the multi-robot manners are labelled too; null: no labels there.
   scene: null
+  # The teacher of the self-play rows that are ring crossings (scene_rows.ring_share > 0), in place
+  # of `scene` there, e.g. an assertive `scene` for swap-like layouts and a courteous one for rings
+  # (session 42); null: `scene` labels every self-play row.
+  scene_ring: null
 
 hydra:
   run:

@@ -23,7 +23,7 @@ def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
     ``teacher.scene`` (the self-play rows, a baseline built for their env)."""
     from navrl.baselines import CELL_ONLY, available_controllers, make_controller
     from navrl.config.schema import fail
-    from navrl.config.train_schema import SCENE_TEACHER
+    from navrl.config.train_schema import SCENE_RING_TEACHER, SCENE_TEACHER, SCENE_TEACHERS
     from navrl.evaluation.controllers import build_controller, check_controller
     from navrl.training.pretrained import available
 
@@ -33,10 +33,11 @@ def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
     teachers = {}
     for route, name in train_cfg.teacher.names().items():
         keys = {"*": "teacher.controller", SCENE_TEACHER: "teacher.scene"}
+        keys[SCENE_RING_TEACHER] = "teacher.scene_ring"
         key = keys.get(route, f"teacher.routes.{route}")
         if name in baselines:
             # the self-play rows carry the same state keys as the game's, from their own env
-            teachers[route] = make_controller(name, scene_game if route == SCENE_TEACHER else game)
+            teachers[route] = make_controller(name, scene_game if route in SCENE_TEACHERS else game)
             continue
         if name in available_controllers():  # evaluation-only (reads what a trainer does not collect)
             fail(key, name, f"one of {baselines}, a shipped policy, a path/to/policy.pt or null")

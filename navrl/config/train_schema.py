@@ -221,8 +221,10 @@ class PoolConfig:
 
 
 TEACHER_MODES = ("mix", "imitate")
-# The key of teacher.scene among TeacherConfig.names() (not an opponent kind).
+# The keys of teacher.scene and teacher.scene_ring among TeacherConfig.names() (not opponent kinds).
 SCENE_TEACHER = "scene"
+SCENE_RING_TEACHER = "scene_ring"
+SCENE_TEACHERS = (SCENE_TEACHER, SCENE_RING_TEACHER)
 
 
 @dataclass
@@ -270,12 +272,19 @@ class TeacherConfig:
     # starts from, so that distilling adversary specialists does not cost the multi-robot
     # manners; null: those rows carry no labels.
     scene: str | None = None
+    # The teacher of the self-play rows that are ring crossings (scene_rows.ring_share), in place of
+    # ``scene`` there: e.g. an assertive ``scene`` for the random layouts (swap6's time) and a
+    # courteous one where all robots meet at once (circle's success). null: ``scene`` labels them.
+    scene_ring: str | None = None
 
     def names(self) -> dict[str, str]:
         """Every teacher by what it labels: ``"*"`` for ``controller`` (all unrouted rows),
-        ``"scene"`` for ``scene`` (the self-play rows), else the opponent kind of ``routes``."""
+        ``"scene"`` / ``"scene_ring"`` for ``scene`` / ``scene_ring`` (the self-play rows, the ring
+        crossings among them), else the opponent kind of ``routes``."""
         routed = {kind: name for kind, name in self.routes.items() if name is not None}
         scene = {SCENE_TEACHER: self.scene} if self.scene is not None else {}
+        if self.scene_ring is not None:
+            scene[SCENE_RING_TEACHER] = self.scene_ring
         return ({"*": self.controller} if self.controller is not None else {}) | routed | scene
 
 
@@ -562,6 +571,13 @@ def validate_teacher(cfg: TrainConfig) -> None:
             fail("teacher.scene", t.scene, "null unless scene_rows.envs > 0 (it labels those rows)")
         if cfg.model.privileged_actor:
             fail("teacher.scene", t.scene, "null with model.privileged_actor (it reads whole game rows)")
+    if t.scene_ring is not None:
+        if not isinstance(t.scene_ring, str) or not t.scene_ring.strip():
+            allowed = "a baseline (orca, ...), a shipped policy, a path/to/policy.pt or null"
+            fail("teacher.scene_ring", t.scene_ring, allowed)
+        if t.scene is None or cfg.scene_rows.ring_share == 0:
+            need = "null unless teacher.scene and scene_rows.ring_share > 0"
+            fail("teacher.scene_ring", t.scene_ring, need)
     if not t.names():
         return
     key = "teacher.controller" if t.controller is not None else "teacher.routes"

@@ -68,7 +68,9 @@ class NavigationGame(EnvBase):
                                                                   crashed (bool: touched another
                                                                   adversary, a wall or an obstacle)
         ("state", "pose" | "velocity" | "half_size" | "goal" | "tau" | "paradigm" | "active" |
-         "step_count" | "opponent" | "opponent_draw")  privileged: centralised baselines only;
+         "step_count" | "opponent" | "opponent_draw" | "ring")  privileged: centralised baselines
+                                                    only; ring [B, 1]: the row is a ring crossing
+                                                    (random layout, scenario.ring_share);
                                                     opponent: 0 learned adversaries, 1 + index in
                                                     SCRIPTED_STRATEGIES, POOL_CODE_BASE + slot of
                                                     a pooled past snapshot (env.opponents)
@@ -133,6 +135,7 @@ class NavigationGame(EnvBase):
             "_steps": torch.zeros(b, dtype=torch.int64, device=device),
             "_opponent": torch.zeros(b, dtype=torch.int64, device=device),
             "_opponent_draw": torch.full((b,), 0.5, device=device),
+            "_ring": torch.zeros(b, dtype=torch.bool, device=device),
             "_scans": torch.zeros(b, k, f, r, device=device),
             "_goal_dist": torch.zeros(b, k, device=device),
             "_goal_polar": torch.zeros(b, k, 2, device=device),
@@ -244,18 +247,20 @@ class NavigationGame(EnvBase):
         adv = (aggressiveness(tau, self.cfg.env.aggressiveness).side / 2)[:, None].expand(-1, m)
         return torch.cat((nav, adv), dim=1)
 
-    def _sample_layout(self, rows: Tensor, half: Tensor) -> tuple[Tensor, Tensor]:
+    def _sample_layout(self, rows: Tensor, half: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+        """Start poses ``[R, N, 3]``, goals ``[R, K, 2]`` and ring-crossing flags ``[R]`` of ``rows``."""
         sc = self.cfg.scenario
         arena = self.world.arena
         everyone = torch.ones(rows.shape[0], dtype=torch.bool, device=self.device)
         compiled = self._compiled_resets
         if sc.layout == "adversarial":
             paradigm = self.paradigm[rows]
-            return sample_adversarial(self.rng, paradigm, half, arena, self._layout, everyone, compiled)
+            pose, goal = sample_adversarial(self.rng, paradigm, half, arena, self._layout, everyone, compiled)
+            return pose, goal, ~everyone
         if sc.layout == "swap6":
-            return swap6(half)
+            return *swap6(half), ~everyone
         if sc.layout == "circle":
-            return circle(half, sc.circle_radius)
+            return *circle(half, sc.circle_radius), ~everyone
         # Ring rows are drawn first (the RNG order every ring_share > 0 run has used).
         ring = (
             torch.rand(rows.shape[0], generator=self.rng, device=self.device) < sc.ring_share
@@ -273,13 +278,12 @@ class NavigationGame(EnvBase):
             compiled,
         )
         if ring is None:
-            return pose, goal
+            return pose, goal, ~everyone
         ring_pose, ring_goal = sample_ring(
             self.rng, half, arena, tuple(sc.ring_radius), sc.wall_margin, sc.min_spacing, ring, RING_JITTER
         )
-        return torch.where(ring[:, None, None], ring_pose, pose), torch.where(
-            ring[:, None, None], ring_goal, goal
-        )
+        pose = torch.where(ring[:, None, None], ring_pose, pose)
+        return pose, torch.where(ring[:, None, None], ring_goal, goal), ring
 
     def _explicit_placement(
         self, td: TensorDictBase, rows: Tensor, half: Tensor
@@ -339,9 +343,11 @@ class NavigationGame(EnvBase):
         half = self._sizes(tau)
         placed = self._explicit_placement(tensordict, rows, half) if tensordict is not None else None
         if placed is None:
-            pose, goal = self._sample_layout(rows, half)
+            pose, goal, ring = self._sample_layout(rows, half)
         else:
             pose, goal, half = placed
+            ring = torch.zeros_like(rows, dtype=torch.bool)
+        put("_ring", rows, ring)
         put("_pose", rows, pose)
         put("_goal", rows, goal)
         put("_half", rows, half)
@@ -383,7 +389,7 @@ class NavigationGame(EnvBase):
             "active": (b, n),
         }
         optional = {"step_count": "_steps", "paradigm": "paradigm", "opponent": "_opponent",
-                    "opponent_draw": "_opponent_draw"}  # fmt: skip
+                    "opponent_draw": "_opponent_draw", "ring": "_ring"}  # fmt: skip
         values = {}
         for name, shape in shapes.items():
             t = state.get(name, None)
@@ -606,6 +612,7 @@ class NavigationGame(EnvBase):
             "step_count": self._steps[:, None],
             "opponent": self._opponent[:, None],
             "opponent_draw": self._opponent_draw[:, None],
+            "ring": self._ring[:, None],
         }
 
     @property

@@ -54,6 +54,7 @@ def make_specs(cfg: GameConfig, k: int, m: int) -> dict[str, Composite]:
             step_count=Unbounded((b, 1), dtype=torch.int64),
             opponent=Categorical(n=opponent_codes(cfg.env.opponents), shape=(b, 1), dtype=torch.int64),
             opponent_draw=Bounded(0.0, 1.0, shape=(b, 1)),
+            ring=_flag(b, 1),
             shape=(b,),
         ),
     }

@@ -19,7 +19,14 @@ from tensordict.nn import TensorDictModuleBase, TensorDictSequential
 from tqdm import tqdm
 
 from navrl.config.schema import PARADIGMS, POOL_CODE_BASE, SCENE_KIND_CODE, fail, opponent_kind_code
-from navrl.config.train_schema import SCENE_TEACHER, TrainConfig, resolve_device, validate_train
+from navrl.config.train_schema import (
+    SCENE_RING_TEACHER,
+    SCENE_TEACHER,
+    SCENE_TEACHERS,
+    TrainConfig,
+    resolve_device,
+    validate_train,
+)
 from navrl.curriculum import PathClock, Schedule
 from navrl.game import NavigationGame
 from navrl.game.scripted import OpponentMix
@@ -88,6 +95,8 @@ class Trainer:
             key = "teacher.routes" if routed or any(k != "*" for k in teachers) else "teacher.controller"
             if set(teachers) ^ set(names) == {SCENE_TEACHER}:
                 key, routed = "teacher.scene", cfg.teacher.scene
+            if set(teachers) ^ set(names) == {SCENE_RING_TEACHER}:
+                key, routed = "teacher.scene_ring", cfg.teacher.scene_ring
             fail(
                 key,
                 cfg.teacher.controller if key == "teacher.controller" else routed,
@@ -363,7 +372,7 @@ class Trainer:
         kind = kind.reshape(flat.shape).clamp_max(POOL_CODE_BASE) if kind is not None else None
         # The routes first; the default teacher ("*") then labels only the rows none of them took.
         for route, teacher in sorted(self.teachers.items(), key=lambda item: item[0] == "*"):
-            if route == SCENE_TEACHER:  # the self-play rows' (_label_scene)
+            if route in SCENE_TEACHERS:  # the self-play rows' (_label_scene)
                 continue
             if route == "*":
                 rows = ~labelled
@@ -383,11 +392,19 @@ class Trainer:
     @torch.no_grad()
     def _label_scene(self, scene) -> None:
         """Writes ``teacher.scene``'s commands for every robot of the self-play rows ``scene``
-        ``[rows, time]`` at ``TEACHER_KEY`` (all labelled, ``TEACHER_MASK_KEY``)."""
+        ``[rows, time]`` at ``TEACHER_KEY`` (all labelled, ``TEACHER_MASK_KEY``); with
+        ``teacher.scene_ring``, that teacher's on the samples of ring crossings."""
         teacher = self.teachers[SCENE_TEACHER]
         flat = scene.reshape(-1)
         action = flat.get(("navigator", "action"))
         commands = teacher(flat.select(*teacher.in_keys)).get(("navigator", "action")).to(action.dtype)
+        ring_teacher = self.teachers.get(SCENE_RING_TEACHER)
+        if ring_teacher is not None:
+            ring = flat.get(("state", "ring")).reshape(-1)
+            if bool(ring.any()):
+                commands = commands.clone()  # a teacher may return a view of its inputs or constants
+                part = flat.select(*ring_teacher.in_keys)[ring]
+                commands[ring] = ring_teacher(part).get(("navigator", "action")).to(action.dtype)
         shape = scene.get(("navigator", "action")).shape  # [rows, time, K, 2]
         scene.set(TEACHER_KEY, commands.reshape(shape))
         scene.set(TEACHER_MASK_KEY, torch.ones(*shape[:-1], 1, dtype=torch.bool, device=action.device))

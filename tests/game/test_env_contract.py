@@ -221,7 +221,11 @@ def test_ring_share_mixes_ring_crossings_into_the_random_layout():
     r = (pose[ring] - centre[ring]).norm(dim=-1)
     assert float(r.min()) >= 2.5 - 1e-4 and float(r.max()) <= 4.0 + 1e-4
     assert float((r - r[:, :1]).abs().max()) < 1e-4
+    # The env says which rows are ring crossings (teacher.scene_ring reads it), and keeps it.
+    assert torch.equal(td["state", "ring"].reshape(-1), ring)
+    assert torch.equal(env.rand_step(td)["next", "state", "ring"].reshape(-1), ring)
     plain = make_env("random", num_envs=64, seed=3, n_navigators=6).reset()
+    assert not bool(plain["state", "ring"].any())
     plain_centre = (plain["state", "pose"][..., :2] + plain["state", "goal"]) / 2
     assert not bool(((plain_centre - plain_centre[:, :1]).norm(dim=-1).amax(-1) < 1e-4).any())
 

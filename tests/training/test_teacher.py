@@ -516,6 +516,40 @@ def test_a_baseline_scene_teacher_labels_the_self_play_rows_from_their_state(tmp
     assert bool((labels[..., 0] > 0.05).any()), "ORCA drives its robots towards their goals"
 
 
+def test_the_ring_teacher_labels_the_ring_crossings_and_the_scene_teacher_the_rest(tmp_path):
+    """``teacher.scene_ring``: on the self-play rows that are ring crossings (``("state", "ring")``)
+    its commands replace ``teacher.scene``'s; every other self-play row keeps the scene teacher's."""
+    from navrl.training.collectors import make_scene_collector
+
+    ring_target = (0.5, 0.3)
+    cfg = tiny_config(*SCENE, "teacher.scene_ring=ring.pt", "scene_rows.envs=8", "scene_rows.ring_share=0.5")
+    teachers = {"scene": SceneTeacher(SCENE_TARGET), "scene_ring": SceneTeacher(ring_target)}
+    trainer = Trainer(cfg, tmp_path, teacher=teachers)
+    collector = make_scene_collector(cfg, trainer.navigator, 1)
+    scene = next(iter(collector))  # [envs, time]
+    collector.shutdown()
+    trainer._label_scene(scene)
+    ring = scene.get(("state", "ring")).reshape(-1)
+    assert 0 < int(ring.sum()) < ring.numel()  # both kinds of row in 8 envs at ring_share 0.5
+    labels = scene.get(TEACHER_KEY).reshape(-1, 3, 2)
+    assert torch.allclose(labels[ring], torch.tensor(ring_target).expand_as(labels[ring]))
+    assert torch.allclose(labels[~ring], torch.tensor(SCENE_TARGET).expand_as(labels[~ring]))
+    assert bool(scene.get(TEACHER_MASK_KEY).all())
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        [*SCENE, "teacher.scene_ring=ring.pt"],  # no ring crossings among the self-play rows
+        [*SCENE[:-1], "scene_rows.ring_share=0.5", "teacher.scene_ring=ring.pt"],  # no scene teacher
+        [*SCENE, "scene_rows.ring_share=0.5", "teacher.scene_ring=' '"],
+    ],
+)
+def test_invalid_ring_teachers_name_their_key(overrides):
+    with pytest.raises(ConfigError, match=r"teacher\.scene_ring"):
+        tiny_config(*overrides)
+
+
 def test_imitate_reads_the_replay_in_parts_as_it_reads_their_concatenation(tmp_path):
     import copy
 
