@@ -24,7 +24,7 @@ def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
     from navrl.baselines import CELL_ONLY, available_controllers, make_controller
     from navrl.config.schema import fail
     from navrl.config.train_schema import SCENE_RING_TEACHER, SCENE_TEACHER, SCENE_TEACHERS
-    from navrl.evaluation.controllers import build_controller, check_controller
+    from navrl.evaluation.controllers import LatestFrames, build_controller, check_controller, fewer_frames
     from navrl.training.pretrained import available
 
     game, scene_game = train_cfg.game(), train_cfg.scene_game()
@@ -44,11 +44,16 @@ def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
         allowed = f"one of {baselines}, a shipped policy ({shipped}), a path/to/policy.pt or null"
         if not (name.endswith(".pt") or name in shipped):
             fail(key, name, allowed)
-        try:  # a policy: it must have a navigator actor that reads this env's LIDAR
-            check_controller(name, game.env)
+        try:  # a policy: it must have a navigator actor that reads this env's LIDAR (or fewer frames)
+            check_controller(name)
+            frames = fewer_frames(name, game.env)
+            if not frames:
+                check_controller(name, game.env)
         except ConfigError as err:
             fail(key, name, f"{allowed}: {err}")
         teachers[route] = build_controller(name, game)
+        if frames:  # a teacher with a shorter history than the student's reads its newest frames
+            teachers[route] = LatestFrames(teachers[route], frames)
     return teachers
 
 

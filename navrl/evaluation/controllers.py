@@ -128,6 +128,37 @@ def check_sensors(name: str, env: EnvConfig) -> None:
         )
 
 
+def fewer_frames(name: str, env: EnvConfig) -> int | None:
+    """The policy's ``n_frames`` when it reads the LIDAR of ``env`` but for fewer stacked frames
+    (a teacher for a student with a longer history: :class:`LatestFrames`), else None."""
+    if name in available_controllers():
+        return None
+    trained = _load_with_config(name)[1].env.lidar
+    frames = trained.n_frames
+    same = _layout(dataclasses.replace(trained, n_frames=env.lidar.n_frames)) == _layout(env.lidar)
+    return frames if same and frames < env.lidar.n_frames else None
+
+
+class LatestFrames(TensorDictModuleBase):
+    """Runs a controller trained on ``n_frames`` LIDAR frames in an env that stacks more: it reads
+    only the newest ``n_frames`` of ``("navigator", "observation", "lidar")`` [B, K, F, R] (oldest
+    first), so a policy can teach a student with a longer history."""
+
+    def __init__(self, module: TensorDictModuleBase, n_frames: int) -> None:
+        super().__init__()
+        self.module, self.n_frames = module, n_frames
+        self.in_keys, self.out_keys = list(module.in_keys), list(module.out_keys)
+
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        key = (NAV, "observation", "lidar")
+        view = td.select(*self.in_keys)
+        view.set(key, td.get(key)[..., -self.n_frames :, :])
+        out = self.module(view)
+        for k in self.out_keys:
+            td.set(k, out.get(k))
+        return td
+
+
 def adversary_neighbors(name: str) -> int | None:
     """How many other adversaries each adversary of policy ``name`` was trained to observe
     (``env.adversary_neighbors`` of its training env); None for the scripted drivers."""

@@ -495,6 +495,29 @@ def test_the_scene_teacher_needs_its_module_and_a_policy(tmp_path):
     assert set(build_teachers(tiny_config(*SCENE[:-1], "teacher.scene=navrl_robust"))) == {"scene"}
 
 
+def test_a_teacher_with_fewer_frames_reads_the_newest_frames_of_a_longer_history():
+    """A student stacking 5 LIDAR frames is taught by a 3-frame policy: the teacher reads only the
+    newest 3 (oldest first), and gives there what it gives in its own env; other layouts fail."""
+    from navrl.cli.train import build_teachers
+    from navrl.evaluation.controllers import LatestFrames, build_controller
+    from navrl.game import NavigationGame
+
+    cfg = tiny_config("env.lidar.n_frames=5", "teacher.controller=navrl_robust")
+    teacher = build_teachers(cfg)["*"]
+    assert isinstance(teacher, LatestFrames) and teacher.n_frames == 3
+    long_td = NavigationGame(cfg.game()).rollout(6)[:, -1]  # a few steps: the frames differ
+    lidar = long_td.get(("navigator", "observation", "lidar"))
+    assert lidar.shape[-2] == 5 and not torch.equal(lidar[..., 0, :], lidar[..., -1, :])
+    short = long_td.select(*teacher.in_keys).clone()
+    short.set(("navigator", "observation", "lidar"), lidar[..., -3:, :].clone())
+    own = build_controller("navrl_robust", tiny_config().game())(short).get(("navigator", "action"))
+    assert torch.allclose(teacher(long_td.clone()).get(("navigator", "action")), own)
+    with pytest.raises(ConfigError, match=r"teacher\.controller='navrl_robust'.*n_beams"):
+        build_teachers(tiny_config("env.lidar.n_beams=90", "teacher.controller=navrl_robust"))
+    with pytest.raises(ConfigError, match=r"teacher\.controller='navrl_robust'.*n_frames"):
+        build_teachers(tiny_config("env.lidar.n_frames=2", "teacher.controller=navrl_robust"))
+
+
 def test_a_baseline_scene_teacher_labels_the_self_play_rows_from_their_state(tmp_path):
     """ORCA as ``teacher.scene``: built for the self-play rows' env (3 robots, no adversaries), its
     labels are ORCA's own commands on those rows' privileged state."""
