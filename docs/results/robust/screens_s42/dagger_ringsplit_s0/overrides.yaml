@@ -1,0 +1,5 @@
+- experiment=robust_dagger
+- seed=0
+- teacher.scene=docs/results/robust/policies/robust_spec_shadow.pt
+- teacher.scene_ring=docs/results/robust/policies/robust_pool_seed0_selected.pt
+- validation.scene_time_ceiling=3.0
