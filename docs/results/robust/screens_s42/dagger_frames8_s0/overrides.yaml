@@ -1,0 +1,3 @@
+- experiment=robust_dagger
+- seed=0
+- env.lidar.n_frames=8
