@@ -19,12 +19,19 @@ from navrl.machine import describe_machine
 def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
     """The modules of ``teacher.controller`` / ``teacher.routes`` by what they label (``"*"``: every
     unrouted row): baselines from navrl.baselines, which training does not import, and learned
-    policies (their deterministic command, read through the training env's LIDAR); ``"scene"`` for
-    ``teacher.scene`` (the self-play rows, a baseline built for their env)."""
+    policies (their deterministic command, read through the training env's LIDAR, or its newest
+    frames for a policy that stacked fewer); ``"scene"`` / ``"scene_ring"`` for ``teacher.scene`` /
+    ``teacher.scene_ring`` (the self-play rows, baselines built for their env)."""
     from navrl.baselines import CELL_ONLY, available_controllers, make_controller
     from navrl.config.schema import fail
     from navrl.config.train_schema import SCENE_RING_TEACHER, SCENE_TEACHER, SCENE_TEACHERS
-    from navrl.evaluation.controllers import LatestFrames, build_controller, check_controller, fewer_frames
+    from navrl.evaluation.controllers import (
+        LatestFrames,
+        build_controller,
+        check_controller,
+        check_sensors,
+        fewer_frames,
+    )
     from navrl.training.pretrained import available
 
     game, scene_game = train_cfg.game(), train_cfg.scene_game()
@@ -48,7 +55,7 @@ def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
             check_controller(name)
             frames = fewer_frames(name, game.env)
             if not frames:
-                check_controller(name, game.env)
+                check_sensors(name, game.env)
         except ConfigError as err:
             fail(key, name, f"{allowed}: {err}")
         teachers[route] = build_controller(name, game)

@@ -15,14 +15,6 @@ Strategies (agents ordered navigators first; the protagonist is agent 0):
 - ``walker``: crossing traffic that ignores the robot: it walks straight on along the heading it
   has (omega 0). Adversaries start facing the protagonist's start, so walkers converge on where the
   robot was, from the paradigm's directions, as other robots converge on the centre of a circle swap.
-- ``procedural``: a continuous family (``opponents.procedural``): each adversary of each row draws
-  its own constants and holds a post ``lead_time`` s ahead of the protagonist along a blend of its
-  velocity and its straight line to the goal (``goal_weight``), shifted ``ahead`` along the goal
-  line and ``flank`` sideways, charging once within ``charge_radius``; a ``wait_share`` of them
-  stand still until the protagonist is within ``wait_radius``. The draws come from a hash of the
-  row's goal and ``opponent_draw``, so they are fixed for an episode and differ between rows in
-  evaluation too (where every row's ``opponent_draw`` is 0.5). It is held out as well (session 42): no
-  shipped recipe trains on it, and the suite's ``procedural_1.0`` is its randomised set.
 
 Held out (HELD_OUT_STRATEGIES: no shipped recipe trains against them; conf/suite/heldout.yaml):
 - ``ambush``: waits where it stands, turning to face the protagonist, until the protagonist comes
@@ -45,6 +37,14 @@ Held out (HELD_OUT_STRATEGIES: no shipped recipe trains against them; conf/suite
   through the goal (spread ``guard_spacing`` sideways), which reaches the goal when the protagonist
   does; it walks away first when the robot is far and turns back as it comes, and charges (as
   ``blocker``) once the robot is within ``charge_radius``.
+- ``procedural``: a continuous family (``opponents.procedural``) rather than one script: each
+  adversary of each row draws its own constants and holds a post ``lead_time`` s ahead of the
+  protagonist along a blend of its velocity and its straight line to the goal (``goal_weight``),
+  shifted ``ahead`` along the goal line and ``flank`` sideways, charging once within
+  ``charge_radius``; a ``wait_share`` of them stand still until the protagonist is within
+  ``wait_radius``. The draws come from a hash of the row's goal and ``opponent_draw``, so they are
+  fixed for an episode and differ between rows in evaluation too (where every row's
+  ``opponent_draw`` is 0.5): the suite's ``procedural_1.0`` is its randomised set.
 
 Every strategy drives at ``v_max(tau)`` of the row (the env clips to it anyway); training rows
 scale that by ``speed_scale`` drawn per row (``("state", "opponent_draw")``).
@@ -192,6 +192,19 @@ class ScriptedAdversary(TensorDictModuleBase):
             return to_goal / torch.linalg.vector_norm(to_goal, dim=-1, keepdim=True).clamp_min(1e-6)
 
         @once
+        def across_goal() -> Tensor:  # [*B, 2] towards_goal turned +90 deg (the robot's left)
+            along = towards_goal()
+            return torch.stack((-along[..., 1], along[..., 0]), -1)
+
+        @once
+        def intended_velocity() -> Tensor:  # [*B, M, 2] m/s: straight at the goal at top speed
+            return (towards_goal() * self.env.limits.navigator_v_max)[..., None, :].expand_as(robot)
+
+        @once
+        def facing_robot() -> Tensor:  # [*B, M, 2] stand still, turning towards the protagonist
+            return steer_towards(adv, robot, torch.zeros_like(speed), omega_max)
+
+        @once
         def pursuit() -> Tensor:
             return steer_towards(adv, robot, speed, omega_max)
 
@@ -239,12 +252,10 @@ class ScriptedAdversary(TensorDictModuleBase):
 
         def ambush() -> Tensor:  # waits facing the robot, intercepts once it is near
             near = robot_distance() < oc.ambush_radius
-            waiting = steer_towards(adv, robot, torch.zeros_like(speed), omega_max)
-            return torch.where(near[..., None], lead(), waiting)
+            return torch.where(near[..., None], lead(), facing_robot())
 
         def cutoff() -> Tensor:  # intercepts the robot's straight line to its goal
-            intended = (towards_goal() * self.env.limits.navigator_v_max)[..., None, :].expand_as(robot)
-            target = intercept_point(adv[..., :2], robot, intended, speed, oc.lead_horizon)
+            target = intercept_point(adv[..., :2], robot, intended_velocity(), speed, oc.lead_horizon)
             return steer_towards(adv, target, speed, omega_max)
 
         def zigzag() -> Tensor:  # pursuit on a weaving heading
@@ -260,10 +271,8 @@ class ScriptedAdversary(TensorDictModuleBase):
             return roles.gather(-2, role.expand(*roles.shape[:-2], 1, 2)).squeeze(-2)
 
         def shadow() -> Tensor:  # a goalkeeper post shadow_distance ahead of the robot, moving with it
-            along = towards_goal()
-            side = torch.stack((-along[..., 1], along[..., 0]), -1)
-            ahead = pose[..., 0, :2] + along * oc.shadow_distance
-            post = ahead[..., None, :] + offsets[:, None] * side[..., None, :]
+            ahead = pose[..., 0, :2] + towards_goal() * oc.shadow_distance
+            post = ahead[..., None, :] + offsets[:, None] * across_goal()[..., None, :]
             return hold(post, torch.zeros_like(speed, dtype=torch.bool))
 
         def pincer() -> Tensor:  # flank slots around the robot, then a charge from inside the ring
@@ -280,21 +289,17 @@ class ScriptedAdversary(TensorDictModuleBase):
             def drawn(bounds: list[float], x: Tensor) -> Tensor:
                 return bounds[0] + (bounds[1] - bounds[0]) * x
 
-            along = towards_goal()[..., None, :]
-            side = torch.stack((-along[..., 1], along[..., 0]), -1)
-            intended = along * self.env.limits.navigator_v_max
             weight = drawn(pc.goal_weight, u[1])[..., None]
-            aim = (1 - weight) * robot_velocity() + weight * intended
+            aim = (1 - weight) * robot_velocity() + weight * intended_velocity()
             post = (
                 robot
                 + drawn(pc.lead_time, u[0])[..., None] * aim
-                + drawn(pc.ahead, u[2])[..., None] * along
-                + drawn(pc.flank, u[3])[..., None] * side
+                + drawn(pc.ahead, u[2])[..., None] * towards_goal()[..., None, :]
+                + drawn(pc.flank, u[3])[..., None] * across_goal()[..., None, :]
             )
             command = hold(post, robot_distance() < drawn(pc.charge_radius, u[4]))
             waiting = (u[5] < pc.wait_share) & (robot_distance() > drawn(pc.wait_radius, u[6]))
-            facing = steer_towards(adv, robot, torch.zeros_like(speed), omega_max)
-            return torch.where(waiting[..., None], facing, command)
+            return torch.where(waiting[..., None], facing_robot(), command)
 
         def orbit() -> Tensor:
             bearing = adv[..., :2] - robot
@@ -304,10 +309,8 @@ class ScriptedAdversary(TensorDictModuleBase):
             return steer_towards(adv, target, speed, omega_max)
 
         def mirror() -> Tensor:
-            along = towards_goal()
-            side = torch.stack((-along[..., 1], along[..., 0]), -1)
             reflection = 2 * goal - pose[..., 0, :2]
-            target = reflection[..., None, :] + offsets[:, None] * side[..., None, :]
+            target = reflection[..., None, :] + offsets[:, None] * across_goal()[..., None, :]
             return hold(target, robot_distance() < oc.charge_radius)
 
         by_name = {

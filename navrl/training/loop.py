@@ -394,17 +394,19 @@ class Trainer:
         """Writes ``teacher.scene``'s commands for every robot of the self-play rows ``scene``
         ``[rows, time]`` at ``TEACHER_KEY`` (all labelled, ``TEACHER_MASK_KEY``); with
         ``teacher.scene_ring``, that teacher's on the samples of ring crossings."""
-        teacher = self.teachers[SCENE_TEACHER]
         flat = scene.reshape(-1)
         action = flat.get(("navigator", "action"))
-        commands = teacher(flat.select(*teacher.in_keys)).get(("navigator", "action")).to(action.dtype)
-        ring_teacher = self.teachers.get(SCENE_RING_TEACHER)
-        if ring_teacher is not None:
-            ring = flat.get(("state", "ring")).reshape(-1)
-            if bool(ring.any()):
-                commands = commands.clone()  # a teacher may return a view of its inputs or constants
-                part = flat.select(*ring_teacher.in_keys)[ring]
-                commands[ring] = ring_teacher(part).get(("navigator", "action")).to(action.dtype)
+        commands = torch.empty_like(action)
+        ring = torch.zeros(flat.shape, dtype=torch.bool, device=action.device)
+        if SCENE_RING_TEACHER in self.teachers:
+            ring = flat.get(("state", "ring")).reshape(flat.shape)
+        # Each sample is labelled by one teacher: the ring crossings' where it is set, else the scene's.
+        for route, rows in ((SCENE_TEACHER, ~ring), (SCENE_RING_TEACHER, ring)):
+            if bool(rows.any()):
+                teacher = self.teachers[route]
+                part = flat.select(*teacher.in_keys)
+                part = part if bool(rows.all()) else part[rows]
+                commands[rows] = teacher(part).get(("navigator", "action")).to(action.dtype)
         shape = scene.get(("navigator", "action")).shape  # [rows, time, K, 2]
         scene.set(TEACHER_KEY, commands.reshape(shape))
         scene.set(TEACHER_MASK_KEY, torch.ones(*shape[:-1], 1, dtype=torch.bool, device=action.device))
