@@ -31,6 +31,84 @@ def command_grid(env: EnvConfig, n_speeds: int, n_turns: int) -> Tensor:
     return torch.cartesian_prod(v, w)
 
 
+def predicted_commands(
+    scripted: ScriptedAdversary, model: str, pose: Tensor, velocity: Tensor, goal: Tensor,
+    tau: Tensor | None, max_speed: Tensor,
+) -> Tensor:  # fmt: skip
+    """Predicted adversary commands ``[R, M, 2]`` under ``model`` for flat rows R: a scripted
+    strategy at each adversary's ``max_speed [R, M]`` m/s (at ``v_max(tau [R])`` when tau is given),
+    or constant velocity."""
+    if model == "constant_velocity":
+        return velocity[:, 1:]
+    r = pose.shape[0]
+    values = {
+        "pose": pose,
+        "velocity": velocity,
+        "goal": goal,
+        "opponent": torch.zeros(r, 1, dtype=torch.int64, device=pose.device),
+        "opponent_draw": torch.full((r, 1), 0.5, device=pose.device),
+    }
+    if tau is not None:
+        values["tau"] = tau[:, None]
+    else:
+        values["tau"] = torch.ones(r, 1, device=pose.device)
+        values["max_speed"] = max_speed
+    return scripted.commands(TensorDict(values, [r]), (model,))[:, :, 0]
+
+
+def rollout_costs(
+    cfg: OracleConfig, candidates: Tensor, scripted: ScriptedAdversary, model: str, pose: Tensor,
+    velocity: Tensor, goal: Tensor, half: Tensor, present: Tensor, *, v_max: Tensor,
+    tau: Tensor | None = None, wall: Tensor | None = None, static: Tensor | None = None,
+    static_present: Tensor | None = None,
+) -> Tensor:  # fmt: skip
+    """Cost ``[B, C]`` of holding each candidate command ``[C, 2]`` for ``cfg.horizon_steps`` steps
+    of ``cfg.prediction_dt`` s, the adversaries (agents 1.., ``v_max [B, M]`` m/s) predicted by one
+    ``model``. pose ``[B, N, 3]``, velocity ``[B, N, 2]`` (v, omega), goal ``[B, 1, 2]``, half and
+    present ``[B, N]``; ``wall [B]``: the robot's |x|, |y| bound (m) or None; ``static [B, P, 2]``
+    points (m) the robot must not touch, ``static_present [B, P]``."""
+    b, c = pose.shape[0], candidates.shape[0]
+    n = pose.shape[1]
+    flat = b * c
+    p = pose[:, None].expand(b, c, n, 3).reshape(flat, n, 3)
+    vel = velocity[:, None].expand(b, c, n, 2).reshape(flat, n, 2).clone()
+    g = goal[:, None].expand(b, c, *goal.shape[1:]).reshape(flat, *goal.shape[1:])
+    t = tau[:, None].expand(b, c).reshape(flat) if tau is not None else None
+    speed_cap = v_max.repeat_interleave(c, 0)  # [flat, M]
+    reach = (half[:, :1] + half[:, 1:]).repeat_interleave(c, 0) * 1.42  # square corners, m
+    alive = present[:, 1:].repeat_interleave(c, 0)
+    cmd = candidates.repeat(b, 1)  # [flat, 2]
+    w_max = scripted.env.limits.adversary_omega_max
+    start = torch.linalg.vector_norm(p[:, 0, :2] - g[:, 0], dim=-1)
+    cost = torch.zeros(flat, device=pose.device)
+    hit = torch.zeros(flat, dtype=torch.bool, device=pose.device)
+    bound = wall.repeat_interleave(c, 0) if wall is not None else None
+    if static is not None:
+        points = static.repeat_interleave(c, 0)  # [flat, P, 2]
+        robot_reach = half[:, 0].repeat_interleave(c, 0)[:, None] * 1.42
+        solid = static_present.repeat_interleave(c, 0)
+    for step in range(cfg.horizon_steps):
+        adv = predicted_commands(scripted, model, p, vel, g, t, speed_cap)
+        speed = adv[..., 0].clamp_min(0.0).minimum(speed_cap)
+        adv = torch.stack((speed, adv[..., 1].clamp(-w_max, w_max)), -1)
+        vel = torch.cat((cmd[:, None], adv), dim=1)
+        p = unicycle_step(p, vel, cfg.prediction_dt)
+        gap = torch.linalg.vector_norm(p[:, 1:, :2] - p[:, :1, :2], dim=-1) - reach  # [flat, M]
+        gap = gap.masked_fill(~alive, torch.inf).amin(-1)
+        if static is not None:
+            to_points = torch.linalg.vector_norm(points - p[:, :1, :2], dim=-1) - robot_reach
+            gap = gap.minimum(to_points.masked_fill(~solid, torch.inf).amin(-1))
+        out = (p[:, 0, :2].abs() > bound[:, None]).any(-1) if bound is not None else torch.zeros_like(hit)
+        now = ((gap < 0) | out) & ~hit
+        # An earlier collision costs more: it leaves less room to react.
+        cost += now * cfg.collision_cost * (1.0 - step / (2 * cfg.horizon_steps))
+        hit |= now
+        cost += cfg.clearance_weight * (cfg.margin - gap).clamp(0.0, cfg.margin) * cfg.prediction_dt
+    end = torch.linalg.vector_norm(p[:, 0, :2] - g[:, 0], dim=-1)
+    cost -= cfg.progress_weight * (start - end)
+    return cost.reshape(b, c)
+
+
 class OraclePlanner(TensorDictModuleBase):
     """Writes ``("navigator", "action")`` ``[B, 1, 2]`` for the protagonist (agent 0) of
     adversarial rows from ``("state", ...)``: see :class:`~navrl.config.controller_schema.OracleConfig`."""
@@ -45,62 +123,15 @@ class OraclePlanner(TensorDictModuleBase):
         self.in_keys.append(("navigator", "observation", "velocity"))
         self.out_keys = [(NAV, "action")]
 
-    def _adversary_commands(
-        self, model: str, pose: Tensor, velocity: Tensor, goal: Tensor, tau: Tensor
-    ) -> Tensor:
-        """Predicted adversary commands ``[R, M, 2]`` under ``model`` for flat rows R."""
-        if model == "constant_velocity":
-            return velocity[:, 1:]
-        r = pose.shape[0]
-        state = TensorDict(
-            {
-                "pose": pose,
-                "velocity": velocity,
-                "goal": goal,
-                "tau": tau[:, None],
-                "opponent": torch.zeros(r, 1, dtype=torch.int64, device=pose.device),
-                "opponent_draw": torch.full((r, 1), 0.5, device=pose.device),
-            },
-            [r],
-        )
-        return self.scripted.commands(state, (model,))[:, :, 0]
-
     def _cost(self, model: str, pose: Tensor, velocity: Tensor, goal: Tensor, half: Tensor, tau: Tensor,
               present: Tensor) -> Tensor:  # fmt: skip
         """Cost ``[B, C]`` of every candidate under one adversary model."""
-        cfg, b, c = self.cfg, pose.shape[0], self.candidates.shape[0]
-        n = pose.shape[1]
-        flat = b * c
-        p = pose[:, None].expand(b, c, n, 3).reshape(flat, n, 3)
-        vel = velocity[:, None].expand(b, c, n, 2).reshape(flat, n, 2).clone()
-        g = goal[:, None].expand(b, c, *goal.shape[1:]).reshape(flat, *goal.shape[1:])
-        t = tau[:, None].expand(b, c).reshape(flat)
-        reach = (half[:, :1] + half[:, 1:]).repeat_interleave(c, 0) * 1.42  # square corners, m
-        alive = present[:, 1:].repeat_interleave(c, 0)
-        cmd = self.candidates.repeat(b, 1)  # [flat, 2]
-        v_max = aggressiveness(t, self.env.aggressiveness, check=False).max_speed
-        w_max = self.env.limits.adversary_omega_max
-        start = torch.linalg.vector_norm(p[:, 0, :2] - g[:, 0], dim=-1)
-        cost = torch.zeros(flat, device=pose.device)
-        hit = torch.zeros(flat, dtype=torch.bool, device=pose.device)
-        wall = self.env.arena.size / 2 - half[:, 0].repeat_interleave(c, 0)
-        for step in range(cfg.horizon_steps):
-            adv = self._adversary_commands(model, p, vel, g, t)
-            speed = adv[..., 0].clamp_min(0.0).minimum(v_max[:, None])
-            adv = torch.stack((speed, adv[..., 1].clamp(-w_max, w_max)), -1)
-            vel = torch.cat((cmd[:, None], adv), dim=1)
-            p = unicycle_step(p, vel, cfg.prediction_dt)
-            gap = torch.linalg.vector_norm(p[:, 1:, :2] - p[:, :1, :2], dim=-1) - reach  # [flat, M]
-            gap = gap.masked_fill(~alive, torch.inf).amin(-1)
-            out = (p[:, 0, :2].abs() > wall[:, None]).any(-1)
-            now = ((gap < 0) | out) & ~hit
-            # An earlier collision costs more: it leaves less room to react.
-            cost += now * cfg.collision_cost * (1.0 - step / (2 * cfg.horizon_steps))
-            hit |= now
-            cost += cfg.clearance_weight * (cfg.margin - gap).clamp(0.0, cfg.margin) * cfg.prediction_dt
-        end = torch.linalg.vector_norm(p[:, 0, :2] - g[:, 0], dim=-1)
-        cost -= cfg.progress_weight * (start - end)
-        return cost.reshape(b, c)
+        v_max = aggressiveness(tau, self.env.aggressiveness, check=False).max_speed
+        wall = self.env.arena.size / 2 - half[:, 0]
+        return rollout_costs(
+            self.cfg, self.candidates, self.scripted, model, pose, velocity, goal, half, present,
+            v_max=v_max[:, None].expand(-1, pose.shape[1] - 1), tau=tau, wall=wall,
+        )  # fmt: skip
 
     @torch.no_grad()
     def forward(self, td: TensorDictBase) -> TensorDictBase:

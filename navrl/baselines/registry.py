@@ -18,11 +18,13 @@ from navrl.config.controller_schema import (
     CELL_ONLY_CONTROLLERS,
     CADRLConfig,
     ClairvoyantConfig,
+    LidarPlannerConfig,
     OracleConfig,
     ORCAConfig,
     StraightConfig,
     validate_cadrl,
     validate_clairvoyant,
+    validate_lidar_planner,
     validate_oracle,
     validate_orca,
     validate_straight,
@@ -49,6 +51,12 @@ def _oracle(env: EnvConfig, cfg: OracleConfig) -> TensorDictModuleBase:
     from navrl.baselines.oracle import oracle_controller
 
     return oracle_controller(env, cfg)
+
+
+def _lidar_planner(env: EnvConfig, cfg: LidarPlannerConfig) -> TensorDictModuleBase:
+    from navrl.baselines.lidar_planner import lidar_planner_controller
+
+    return lidar_planner_controller(env, cfg)
 
 
 def _clairvoyant(env: EnvConfig, cfg: ClairvoyantConfig) -> TensorDictModuleBase:
@@ -84,6 +92,7 @@ CONTROLLERS: dict[str, ControllerSpec] = {
     "oracle_lidar_range": ControllerSpec(
         OracleConfig, validate_oracle, _oracle, {"name": "oracle_lidar_range", "sensing": "lidar_range"}
     ),
+    "lidar_planner": ControllerSpec(LidarPlannerConfig, validate_lidar_planner, _lidar_planner),
     "clairvoyant": ControllerSpec(ClairvoyantConfig, validate_clairvoyant, _clairvoyant),
 }
 CELL_ONLY = CELL_ONLY_CONTROLLERS

@@ -14,6 +14,7 @@ from omegaconf import DictConfig, OmegaConf
 from navrl.config.controller_schema import (
     CADRLConfig,
     ClairvoyantConfig,
+    LidarPlannerConfig,
     OracleConfig,
     ORCAConfig,
     StraightConfig,
@@ -69,6 +70,7 @@ def register_configs() -> None:
     cs.store(group="logger", name="logger_schema", node=LoggerConfig)
     cs.store(group="controller", name="straight_schema", node=StraightConfig)
     cs.store(group="controller", name="oracle_schema", node=OracleConfig)
+    cs.store(group="controller", name="lidar_planner_schema", node=LidarPlannerConfig)
     cs.store(group="controller", name="clairvoyant_schema", node=ClairvoyantConfig)
     cs.store(group="controller", name="orca_schema", node=ORCAConfig)
     cs.store(group="controller", name="cadrl_schema", node=CADRLConfig)

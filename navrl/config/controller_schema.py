@@ -56,6 +56,38 @@ class OracleConfig:
     sensing: str = "full"
 
 
+@dataclass
+class LidarPlannerConfig:
+    """The oracle's planner on the robot's own senses: deployable (it reads LIDAR, goal, velocity).
+
+    People are the scan's segments (neighbouring hits closer than ``segment_gap`` m) no wider than
+    ``max_obstacle_width`` m, the nearest ``max_tracks`` of them, each a square of half size
+    clamped to ``half_size`` m placed behind its hits; wider segments are static, the nearest
+    ``static_points`` of their hits kept. A person's velocity is its displacement from the oldest
+    LIDAR frame; it is predicted by each of ``models`` at its observed speed clamped to
+    ``speed_bounds`` (m/s) and faces the robot when slower than ``moving_speed``. The planning keys
+    (candidates, horizon, costs) are the oracle's (:class:`OracleConfig`).
+    """
+
+    name: str = "lidar_planner"
+    n_speeds: int = 5
+    n_turns: int = 7
+    horizon_steps: int = 8
+    prediction_dt: float = 0.2
+    models: list[str] = field(default_factory=lambda: list(ORACLE_MODELS))
+    collision_cost: float = 100.0
+    progress_weight: float = 1.0
+    margin: float = 0.3
+    clearance_weight: float = 2.0
+    segment_gap: float = 0.3
+    max_obstacle_width: float = 0.8
+    half_size: list[float] = field(default_factory=lambda: [0.05, 0.2])
+    max_tracks: int = 8
+    static_points: int = 32
+    speed_bounds: list[float] = field(default_factory=lambda: [1.0, 1.5])
+    moving_speed: float = 0.1
+
+
 ORACLE_SENSING = ("full", "lidar_range")
 # Controllers that plan with the cell's own env and adversaries (``bind(game, adversary)``): they
 # run in evaluation cells only, never as a teacher or as the frozen side of a training run.
@@ -165,6 +197,25 @@ def validate_oracle(cfg: OracleConfig, prefix: str = "controller") -> OracleConf
         fail(f"{prefix}.models", cfg.models, f"a non-empty subset of {list(ORACLE_MODELS)}")
     if cfg.sensing not in ORACLE_SENSING:
         fail(f"{prefix}.sensing", cfg.sensing, f"one of {list(ORACLE_SENSING)}")
+    return cfg
+
+
+def validate_lidar_planner(cfg: LidarPlannerConfig, prefix: str = "controller") -> LidarPlannerConfig:
+    """Checks a LidarPlannerConfig (raises ConfigError naming the key); returns it."""
+    for name in ("n_speeds", "n_turns", "horizon_steps", "max_tracks", "static_points"):
+        value = getattr(cfg, name)
+        if not is_int(value) or value < 1:
+            fail(f"{prefix}.{name}", value, "an integer >= 1")
+    for name in ("prediction_dt", "collision_cost", "progress_weight", "segment_gap", "max_obstacle_width"):
+        _positive(prefix, name, getattr(cfg, name))
+    for name in ("margin", "clearance_weight", "moving_speed"):
+        _positive(prefix, name, getattr(cfg, name), zero=True)
+    if not cfg.models or any(m not in ORACLE_MODELS for m in cfg.models):
+        fail(f"{prefix}.models", cfg.models, f"a non-empty subset of {list(ORACLE_MODELS)}")
+    for name in ("half_size", "speed_bounds"):
+        pair = list(getattr(cfg, name))
+        if len(pair) != 2 or not all(is_number(x) for x in pair) or not 0 <= pair[0] <= pair[1]:
+            fail(f"{prefix}.{name}", pair, "[low, high] with 0 <= low <= high")
     return cfg
 
 

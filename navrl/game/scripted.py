@@ -165,17 +165,21 @@ class ScriptedAdversary(TensorDictModuleBase):
 
     def commands(self, state: TensorDictBase, strategies: tuple[str, ...] = SCRIPTED_STRATEGIES) -> Tensor:
         """Commands ``[B, M, len(strategies), 2]`` of each named strategy for every adversary (only
-        those are computed)."""
+        those are computed); a ``max_speed`` ``[B, M]`` (m/s) entry in ``state`` sets each
+        adversary's speed in place of v_max(tau)."""
         oc, k = self.opponents, self.k
         pose, velocity, goal = state["pose"], state["velocity"], state["goal"][..., 0, :]
         tau, draw = state["tau"].squeeze(-1), state["opponent_draw"].squeeze(-1)
         adv = pose[..., k:, :]
         m = adv.shape[-2]
-        speed = aggressiveness(tau, self.env.aggressiveness, check=False).max_speed
-        if self.speed_from_draw:
-            low, high = oc.speed_scale
-            speed = speed * (low + (high - low) * draw)
-        speed = speed[..., None].expand(*speed.shape, m)
+        if "max_speed" in state.keys():  # [*B, M] m/s per adversary: a planner's guess of each one
+            speed = state["max_speed"]
+        else:
+            speed = aggressiveness(tau, self.env.aggressiveness, check=False).max_speed
+            if self.speed_from_draw:
+                low, high = oc.speed_scale
+                speed = speed * (low + (high - low) * draw)
+            speed = speed[..., None].expand(*speed.shape, m)
         robot = pose[..., :1, :2].expand_as(adv[..., :2])
         omega_max = self.env.limits.adversary_omega_max
         # Strategies built from others (team, ambush, pincer) and the shared geometry below are

@@ -15,14 +15,15 @@ from navrl.config.schema import GameConfig
 
 
 def test_names():
-    names = ["cadrl", "clairvoyant", "oracle", "oracle_lidar_range", "orca", "orca_authors", "straight"]
+    names = ["cadrl", "clairvoyant", "lidar_planner", "oracle", "oracle_lidar_range", "orca", "orca_authors"]
+    names.append("straight")
     assert available_controllers() == names
 
 
 def test_unknown_name_lists_the_available_ones():
     with pytest.raises(
         ValueError,
-        match=r"unknown controller .rvo.*cadrl, clairvoyant, oracle, oracle_lidar_range, orca, orca_authors",
+        match=r"unknown controller .rvo.*cadrl, clairvoyant, lidar_planner, oracle, oracle_lidar_range, orca",
     ):
         make_controller("rvo", GameConfig())
 

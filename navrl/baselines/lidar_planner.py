@@ -1,0 +1,129 @@
+"""The oracle's predictive-sampling planner on what the robot itself senses: a deployable baseline.
+
+It reads only the navigator's observation (LIDAR frames, goal in polar coordinates, its own
+velocity), finds the people around it (:func:`~navrl.baselines.lidar_tracks.track_obstacles`) and
+scores the oracle's candidate commands against the worst of the same generic predictions
+(pursuit, interception, a goal-line blocker, constant velocity), each person at its observed
+speed clamped to ``speed_bounds``. Everything is in the robot's current frame; the walls it knows
+are the static points its scan shows. Batched over rows ``[B, ...]``; one protagonist per row
+(agent 0), as the oracle.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torch import Tensor
+
+from navrl.baselines.lidar_tracks import track_obstacles
+from navrl.baselines.oracle import command_grid, rollout_costs
+from navrl.config.controller_schema import LidarPlannerConfig
+from navrl.config.schema import EnvConfig
+from navrl.game.scripted import ScriptedAdversary
+
+NAV = "navigator"
+OBS_KEYS = [(NAV, "observation", k) for k in ("lidar", "goal_polar", "velocity")]
+
+
+class LidarPlanner(TensorDictModuleBase):
+    """Writes ``("navigator", "action")`` ``[B, K, 2]`` from ``("navigator", "observation", ...)``
+    only: see :class:`~navrl.config.controller_schema.LidarPlannerConfig`."""
+
+    def __init__(self, env: EnvConfig, cfg: LidarPlannerConfig) -> None:
+        super().__init__()
+        self.env, self.cfg = env, cfg
+        grid = command_grid(env, cfg.n_speeds, cfg.n_turns)
+        self.register_buffer("candidates", grid, persistent=False)  # [C, 2]
+        self.scripted = ScriptedAdversary(env)
+        self.in_keys = list(OBS_KEYS)
+        self.out_keys = [(NAV, "action")]
+
+    def robot_frame_state(self, lidar: Tensor, goal_polar: Tensor, velocity: Tensor) -> dict[str, Tensor]:
+        """The planner's view of rows ``[B]`` (one robot each: lidar ``[B, F, R]`` m, goal_polar
+        ``[B, 2]`` (m, rad), velocity ``[B, 2]``): pose, velocity, goal, half_size, present, v_max
+        and static points in the robot's frame (the robot at the origin facing +x)."""
+        cfg, env = self.cfg, self.env
+        tracks = track_obstacles(
+            lidar,
+            velocity,
+            env.dt,
+            env.lidar.max_range,
+            segment_gap=cfg.segment_gap,
+            max_obstacle_width=cfg.max_obstacle_width,
+            half_size=(cfg.half_size[0], cfg.half_size[1]),
+            max_tracks=cfg.max_tracks,
+            gate_speed=cfg.speed_bounds[1],
+        )
+        b = lidar.shape[0]
+        speed = torch.linalg.vector_norm(tracks.velocity, dim=-1)  # [B, S]
+        # A person standing still is taken to face the robot: the worst case for a chaser.
+        facing = torch.atan2(-tracks.position[..., 1], -tracks.position[..., 0])
+        course = torch.atan2(tracks.velocity[..., 1], tracks.velocity[..., 0])
+        heading = torch.where(speed > cfg.moving_speed, course, facing)
+        zeros = lidar.new_zeros(b, 1)
+        pose = torch.cat(
+            (torch.stack((zeros, zeros, zeros), -1), torch.cat((tracks.position, heading[..., None]), -1)), 1
+        )
+        vel = torch.cat((velocity[:, None], torch.stack((speed, torch.zeros_like(speed)), -1)), 1)
+        d, a = goal_polar[:, 0], goal_polar[:, 1]
+        goal = torch.stack((d * torch.cos(a), d * torch.sin(a)), -1)[:, None]
+        half = torch.cat((lidar.new_full((b, 1), env.limits.navigator_half_size), tracks.half_size), 1)
+        present = torch.cat((torch.ones_like(zeros, dtype=torch.bool), tracks.present), 1)
+        v_max = speed.clamp(cfg.speed_bounds[0], cfg.speed_bounds[1])
+        # Tracks come nearest first, the present ones before the rest: plan only over as many as
+        # some row has (a host sync, like the scan's segments, worth it: the rollout is the cost).
+        s_used = max(int(tracks.present.sum(-1).max()), 1)
+        kept = slice(0, 1 + s_used)
+        pose, vel, half, present = pose[:, kept], vel[:, kept], half[:, kept], present[:, kept]
+        v_max = v_max[:, :s_used]
+        # The nearest static points only: the far ones cannot be reached within the horizon.
+        p = min(cfg.static_points, tracks.static.shape[1])
+        reach = torch.linalg.vector_norm(tracks.static, dim=-1).masked_fill(~tracks.static_present, math.inf)
+        near = reach.topk(p, dim=-1, largest=False).indices
+        static = tracks.static.gather(1, near[..., None].expand(b, p, 2))
+        static_present = tracks.static_present.gather(1, near)
+        # Points beyond what the robot can reach within the horizon cannot be hit.
+        horizon_reach = env.limits.navigator_v_max * cfg.horizon_steps * cfg.prediction_dt + cfg.margin + 0.5
+        static_present &= static.norm(dim=-1) <= horizon_reach
+        return {"pose": pose, "velocity": vel, "goal": goal, "half_size": half, "present": present,
+                "v_max": v_max, "static": static, "static_present": static_present}  # fmt: skip
+
+    @torch.no_grad()
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        """td -> td with the planned ``("navigator", "action")`` for every navigator of every row."""
+        lidar = td[NAV, "observation", "lidar"]  # [B, K, F, R]
+        goal_polar, velocity = td[NAV, "observation", "goal_polar"], td[NAV, "observation", "velocity"]
+        lead = lidar.shape[:-2]
+        view = self.robot_frame_state(
+            lidar.flatten(0, -3), goal_polar.flatten(0, -2), velocity.flatten(0, -2)
+        )
+        worst = torch.stack(
+            [
+                rollout_costs(
+                    self.cfg,
+                    self.candidates,
+                    self.scripted,
+                    model,
+                    view["pose"],
+                    view["velocity"],
+                    view["goal"],
+                    view["half_size"],
+                    view["present"],
+                    v_max=view["v_max"],
+                    static=view["static"] if bool(view["static_present"].any()) else None,
+                    static_present=view["static_present"],
+                )
+                for model in self.cfg.models
+            ]
+        ).amax(0)  # [B*K, C]
+        best = self.candidates[worst.argmin(-1)]
+        td.set((NAV, "action"), best.reshape(*lead, 2).to(lidar.dtype))
+        return td
+
+
+def lidar_planner_controller(env: EnvConfig, cfg: LidarPlannerConfig) -> LidarPlanner:
+    """The planner as a controller (see :class:`LidarPlanner`)."""
+    return LidarPlanner(env, cfg)
