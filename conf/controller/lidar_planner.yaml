@@ -1,6 +1,6 @@
 # The oracle's predictive-sampling planner on the robot's own senses (LIDAR frames, goal, its
 # velocity): deployable, unlike the oracle. People are the scan's narrow segments, their velocity
-# their displacement since the oldest frame; each is predicted as the worst of the generic models
+# their displacement since the previous frame; each is predicted as the worst of the generic models
 # at its observed speed clamped to speed_bounds. navrl/baselines/lidar_planner.py.
 defaults:
   - lidar_planner_schema
@@ -20,6 +20,10 @@ segment_gap: 0.3         # m between neighbouring hits of one segment
 max_obstacle_width: 0.8  # m; wider segments are static (walls, obstacles, a packed crowd)
 half_size: [0.05, 0.2]   # m, a person's half size: half its segment's chord, clamped
 max_tracks: 8            # the nearest segments tracked
-static_points: 32        # the nearest static hits kept
-speed_bounds: [1.0, 1.5] # m/s, a person's predicted speed: its observed speed clamped
+static_points: 96        # the nearest static hits kept
+speed_bounds: [0.5, 1.5] # m/s, a person's predicted speed: its observed speed clamped
 moving_speed: 0.1        # m/s; slower people are taken to face the robot
+nominal_weight: 1.0      # + this x the cost under constant velocity (the tie-break where all fail the worst case)
+facing_twins: true       # the strategies' predictions also try each person facing the robot (heading unseen)
+guide: null              # a navigator policy whose command is kept unless it scores guide_slack worse
+guide_slack: 10.0        # ... than the best candidate (a collision costs collision_cost): a safety filter

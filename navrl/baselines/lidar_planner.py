@@ -40,6 +40,13 @@ class LidarPlanner(TensorDictModuleBase):
         self.scripted = ScriptedAdversary(env)
         self.in_keys = list(OBS_KEYS)
         self.out_keys = [(NAV, "action")]
+        self.guide: TensorDictModuleBase | None = None
+
+    def bind_guide(self, guide: TensorDictModuleBase) -> None:
+        """Plans around ``guide``'s command (``cfg.guide``: a navigator policy's deterministic
+        command, read from the same observation): kept unless it scores ``cfg.guide_slack`` worse
+        than the best candidate."""
+        self.guide = guide
 
     def robot_frame_state(self, lidar: Tensor, goal_polar: Tensor, velocity: Tensor) -> dict[str, Tensor]:
         """The planner's view of rows ``[B]`` (one robot each: lidar ``[B, F, R]`` m, goal_polar
@@ -79,17 +86,36 @@ class LidarPlanner(TensorDictModuleBase):
         kept = slice(0, 1 + s_used)
         pose, vel, half, present = pose[:, kept], vel[:, kept], half[:, kept], present[:, kept]
         v_max = v_max[:, :s_used]
+        # A person standing still is also its hits: its exact extent now, whatever it does next.
+        standing = tracks.present & (speed <= cfg.moving_speed)
+        owner = tracks.slot.clamp_min(0)
+        solid = tracks.static_present | ((tracks.slot >= 0) & standing.gather(1, owner))
         # The nearest static points only: the far ones cannot be reached within the horizon.
         p = min(cfg.static_points, tracks.static.shape[1])
-        reach = torch.linalg.vector_norm(tracks.static, dim=-1).masked_fill(~tracks.static_present, math.inf)
+        reach = torch.linalg.vector_norm(tracks.static, dim=-1).masked_fill(~solid, math.inf)
         near = reach.topk(p, dim=-1, largest=False).indices
         static = tracks.static.gather(1, near[..., None].expand(b, p, 2))
-        static_present = tracks.static_present.gather(1, near)
+        static_present = solid.gather(1, near)
         # Points beyond what the robot can reach within the horizon cannot be hit.
         horizon_reach = env.limits.navigator_v_max * cfg.horizon_steps * cfg.prediction_dt + cfg.margin + 0.5
         static_present &= static.norm(dim=-1) <= horizon_reach
         return {"pose": pose, "velocity": vel, "goal": goal, "half_size": half, "present": present,
                 "v_max": v_max, "static": static, "static_present": static_present}  # fmt: skip
+
+    @staticmethod
+    def _with_facing_twins(view: dict[str, Tensor]) -> dict[str, Tensor]:
+        """``view`` with every person doubled: itself and a twin at its spot facing the robot."""
+        pose = view["pose"]
+        people = pose[:, 1:]
+        facing = torch.atan2(-people[..., 1], -people[..., 0])
+        twins = torch.cat((people[..., :2], facing[..., None]), -1)
+        out = dict(view)
+        out["pose"] = torch.cat((pose, twins), 1)
+        out["velocity"] = torch.cat((view["velocity"], view["velocity"][:, 1:]), 1)
+        out["half_size"] = torch.cat((view["half_size"], view["half_size"][:, 1:]), 1)
+        out["present"] = torch.cat((view["present"], view["present"][:, 1:]), 1)
+        out["v_max"] = torch.cat((view["v_max"], view["v_max"]), 1)
+        return out
 
     @torch.no_grad()
     def forward(self, td: TensorDictBase) -> TensorDictBase:
@@ -97,29 +123,51 @@ class LidarPlanner(TensorDictModuleBase):
         lidar = td[NAV, "observation", "lidar"]  # [B, K, F, R]
         goal_polar, velocity = td[NAV, "observation", "goal_polar"], td[NAV, "observation", "velocity"]
         lead = lidar.shape[:-2]
+        candidates = self.candidates
+        if self.guide is not None:
+            proposal = self.guide(td.select(*OBS_KEYS).clone())[NAV, "action"].reshape(-1, 1, 2)
+            grid = candidates.expand(proposal.shape[0], *candidates.shape)
+            candidates = torch.cat((grid, proposal.to(grid.dtype)), 1)  # [B*K, C + 1, 2]
         view = self.robot_frame_state(
             lidar.flatten(0, -3), goal_polar.flatten(0, -2), velocity.flatten(0, -2)
         )
-        worst = torch.stack(
-            [
-                rollout_costs(
-                    self.cfg,
-                    self.candidates,
-                    self.scripted,
-                    model,
-                    view["pose"],
-                    view["velocity"],
-                    view["goal"],
-                    view["half_size"],
-                    view["present"],
-                    v_max=view["v_max"],
-                    static=view["static"] if bool(view["static_present"].any()) else None,
-                    static_present=view["static_present"],
-                )
-                for model in self.cfg.models
-            ]
-        ).amax(0)  # [B*K, C]
-        best = self.candidates[worst.argmin(-1)]
+        static = view["static"] if bool(view["static_present"].any()) else None
+        # A scan shows where a person is going, not where it faces: the strategies' predictions
+        # also try each moving person facing the robot (a twin at the same spot), the worst case
+        # of a chaser's turn; constant velocity keeps the seen course.
+        twin = self._with_facing_twins(view) if self.cfg.facing_twins else view
+
+        def cost(model: str, v: dict[str, Tensor]) -> Tensor:
+            return rollout_costs(
+                self.cfg,
+                candidates,
+                self.scripted,
+                model,
+                v["pose"],
+                v["velocity"],
+                v["goal"],
+                v["half_size"],
+                v["present"],
+                v_max=v["v_max"],
+                static=static,
+                static_present=view["static_present"],
+            )
+
+        costs = {
+            model: cost(model, view if model == "constant_velocity" else twin)
+            for model in dict.fromkeys([*self.cfg.models, "constant_velocity"])
+        }  # each [B*K, C]
+        worst = torch.stack([costs[m] for m in self.cfg.models]).amax(0)
+        # Where every command fails the worst case, the one that survives people keeping their
+        # velocity is the sensible pick: the nominal prediction breaks the tie.
+        worst = worst + self.cfg.nominal_weight * costs["constant_velocity"]
+        if self.guide is None:
+            best = candidates[worst.argmin(-1)]
+        else:
+            pick = worst[:, :-1].argmin(-1)
+            keep = worst[:, -1] <= worst.gather(1, pick[:, None]).squeeze(1) + self.cfg.guide_slack
+            pick = torch.where(keep, torch.full_like(pick, candidates.shape[1] - 1), pick)
+            best = candidates.gather(1, pick[:, None, None].expand(-1, 1, 2)).squeeze(1)
         td.set((NAV, "action"), best.reshape(*lead, 2).to(lidar.dtype))
         return td
 

@@ -5,8 +5,8 @@ into segments (neighbouring beams whose hits lie within ``segment_gap`` m of eac
 segment no wider than ``max_obstacle_width`` is a person (a square of the adversary sizes), its
 centre put half its size behind the hit points' centroid along the line of sight; wider ones are
 static (walls, obstacles, a packed crowd) and kept as points. A person's velocity comes from the
-nearest person of the oldest frame, moved into the current robot frame by the robot's own motion
-(its velocity observation held over the frames' span). Batched over ``[B, ...]``; pure torch.
+nearest person of the previous frame, moved into the current robot frame by the robot's own
+motion over that step (its velocity observation: the command it drove). Batched over ``[B, ...]``; pure torch.
 
 Frames: ``scan [B, F, R]`` m, oldest first, beam r along heading + 2 pi r / R (the env's layout).
 """
@@ -40,7 +40,8 @@ class Tracks:
     """People and static points around the robot, in its current frame: ``position [B, S, 2]`` m
     (centres), ``velocity [B, S, 2]`` m/s (world-frame motion expressed in the robot frame),
     ``half_size [B, S]`` m, ``present [B, S]`` bool; ``static [B, R, 2]`` m and
-    ``static_present [B, R]`` bool: the hits of wide segments."""
+    ``static_present [B, R]`` bool: the hits of wide segments; ``slot [B, R]`` long: each hit's
+    person (-1: none)."""
 
     position: Tensor
     velocity: Tensor
@@ -48,6 +49,7 @@ class Tracks:
     present: Tensor
     static: Tensor
     static_present: Tensor
+    slot: Tensor
 
 
 def scan_points(scan: Tensor, max_range: float) -> tuple[Tensor, Tensor]:
@@ -146,15 +148,18 @@ def track_obstacles(
     gate_speed: float,
 ) -> Tracks:
     """People and static points from LIDAR frames ``scan [B, F, R]`` (m, oldest first, ``dt`` s
-    apart) and the robot's ``velocity [B, 2]`` (v, omega). A person's velocity is its centre's
-    displacement from the nearest person of the oldest frame within ``gate_speed`` m/s (0 when none
-    or with a single frame); ``half_size``: the (low, high) clamp of a person's half size, m."""
+    apart) and the robot's ``velocity [B, 2]`` (v, omega) over the last step. A person's velocity is
+    its centre's displacement from the nearest person of the previous frame within ``gate_speed``
+    m/s (0 when none or with a single frame); ``half_size``: the (low, high) clamp of a person's
+    half size, m."""
     now = segment_scan(scan[:, -1], max_range, segment_gap, max_tracks)
     position, half, person = _centres(now, half_size, max_obstacle_width)
-    span = dt * (scan.shape[1] - 1)
+    # The previous frame, not the oldest: the robot's velocity observation is the command it
+    # drove over the last step only, so only that step's own motion is known exactly.
+    span = dt
     moved = torch.zeros_like(position)
     if scan.shape[1] > 1:
-        old = segment_scan(scan[:, 0], max_range, segment_gap, max_tracks)
+        old = segment_scan(scan[:, -2], max_range, segment_gap, max_tracks)
         old_pos, _, old_person = _centres(old, half_size, max_obstacle_width)
         old_pos = past_to_current(old_pos, velocity, span)
         distance = torch.cdist(position, old_pos).masked_fill(~old_person[:, None, :], torch.inf)
@@ -168,4 +173,5 @@ def track_obstacles(
     static_present = hit & (label >= 0) & wide.gather(1, label.clamp_min(0))
     # Hits beyond the S nearest segments are not tracked: keep them as static points too.
     static_present |= hit & (label < 0)
-    return Tracks(position, moved / max(span, 1e-6), half, person, points, static_present)
+    slot = torch.where(hit & (label >= 0) & person.gather(1, label.clamp_min(0)), label, -1)
+    return Tracks(position, moved / max(span, 1e-6), half, person, points, static_present, slot)

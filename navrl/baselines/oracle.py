@@ -62,12 +62,13 @@ def rollout_costs(
     tau: Tensor | None = None, wall: Tensor | None = None, static: Tensor | None = None,
     static_present: Tensor | None = None,
 ) -> Tensor:  # fmt: skip
-    """Cost ``[B, C]`` of holding each candidate command ``[C, 2]`` for ``cfg.horizon_steps`` steps
-    of ``cfg.prediction_dt`` s, the adversaries (agents 1.., ``v_max [B, M]`` m/s) predicted by one
-    ``model``. pose ``[B, N, 3]``, velocity ``[B, N, 2]`` (v, omega), goal ``[B, 1, 2]``, half and
-    present ``[B, N]``; ``wall [B]``: the robot's |x|, |y| bound (m) or None; ``static [B, P, 2]``
-    points (m) the robot must not touch, ``static_present [B, P]``."""
-    b, c = pose.shape[0], candidates.shape[0]
+    """Cost ``[B, C]`` of holding each candidate command (``[C, 2]``, or ``[B, C, 2]`` per row)
+    for ``cfg.horizon_steps`` steps of ``cfg.prediction_dt`` s, the adversaries (agents 1..,
+    ``v_max [B, M]`` m/s) predicted by one ``model``. pose ``[B, N, 3]``, velocity ``[B, N, 2]``
+    (v, omega), goal ``[B, 1, 2]``, half and present ``[B, N]``; ``wall [B]``: the robot's |x|,
+    |y| bound (m) or None; ``static [B, P, 2]`` points (m) the robot must not touch,
+    ``static_present [B, P]``."""
+    b, c = pose.shape[0], candidates.shape[-2]
     n = pose.shape[1]
     flat = b * c
     p = pose[:, None].expand(b, c, n, 3).reshape(flat, n, 3)
@@ -77,7 +78,7 @@ def rollout_costs(
     speed_cap = v_max.repeat_interleave(c, 0)  # [flat, M]
     reach = (half[:, :1] + half[:, 1:]).repeat_interleave(c, 0) * 1.42  # square corners, m
     alive = present[:, 1:].repeat_interleave(c, 0)
-    cmd = candidates.repeat(b, 1)  # [flat, 2]
+    cmd = candidates.repeat(b, 1) if candidates.dim() == 2 else candidates.reshape(flat, 2)  # [flat, 2]
     w_max = scripted.env.limits.adversary_omega_max
     start = torch.linalg.vector_norm(p[:, 0, :2] - g[:, 0], dim=-1)
     cost = torch.zeros(flat, device=pose.device)

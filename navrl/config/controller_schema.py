@@ -63,9 +63,11 @@ class LidarPlannerConfig:
     People are the scan's segments (neighbouring hits closer than ``segment_gap`` m) no wider than
     ``max_obstacle_width`` m, the nearest ``max_tracks`` of them, each a square of half size
     clamped to ``half_size`` m placed behind its hits; wider segments are static, the nearest
-    ``static_points`` of their hits kept. A person's velocity is its displacement from the oldest
+    ``static_points`` of their hits kept. A person's velocity is its displacement since the previous
     LIDAR frame; it is predicted by each of ``models`` at its observed speed clamped to
-    ``speed_bounds`` (m/s) and faces the robot when slower than ``moving_speed``. The planning keys
+    ``speed_bounds`` (m/s) and faces the robot when slower than ``moving_speed``; a command's cost
+    is its worst model's plus ``nominal_weight`` x its cost under constant velocity (the tie-break
+    where every command fails the worst case). The planning keys
     (candidates, horizon, costs) are the oracle's (:class:`OracleConfig`).
     """
 
@@ -83,9 +85,17 @@ class LidarPlannerConfig:
     max_obstacle_width: float = 0.8
     half_size: list[float] = field(default_factory=lambda: [0.05, 0.2])
     max_tracks: int = 8
-    static_points: int = 32
-    speed_bounds: list[float] = field(default_factory=lambda: [1.0, 1.5])
+    static_points: int = 96
+    speed_bounds: list[float] = field(default_factory=lambda: [0.5, 1.5])
     moving_speed: float = 0.1
+    nominal_weight: float = 1.0
+    # The strategies' predictions also try each person facing the robot (its heading is unseen).
+    facing_twins: bool = True
+    # A navigator policy (shipped name or path/to/policy.pt) whose deterministic command is kept
+    # unless it scores guide_slack worse than the best candidate (a collision costs
+    # collision_cost): the planner as a LIDAR safety filter on that policy. null: plan alone.
+    guide: str | None = None
+    guide_slack: float = 10.0
 
 
 ORACLE_SENSING = ("full", "lidar_range")
@@ -208,7 +218,7 @@ def validate_lidar_planner(cfg: LidarPlannerConfig, prefix: str = "controller") 
             fail(f"{prefix}.{name}", value, "an integer >= 1")
     for name in ("prediction_dt", "collision_cost", "progress_weight", "segment_gap", "max_obstacle_width"):
         _positive(prefix, name, getattr(cfg, name))
-    for name in ("margin", "clearance_weight", "moving_speed"):
+    for name in ("margin", "clearance_weight", "moving_speed", "nominal_weight", "guide_slack"):
         _positive(prefix, name, getattr(cfg, name), zero=True)
     if not cfg.models or any(m not in ORACLE_MODELS for m in cfg.models):
         fail(f"{prefix}.models", cfg.models, f"a non-empty subset of {list(ORACLE_MODELS)}")

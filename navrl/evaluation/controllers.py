@@ -190,7 +190,12 @@ def build_controller(
 ) -> TensorDictModuleBase:
     """A controller writing ``("navigator", "action")`` [B, K, 2] (names as in :func:`check_controller`)."""
     if name in available_controllers():
-        return make_controller(name, game, **dict(options or {}))
+        controller = make_controller(name, game, **dict(options or {}))
+        guide = getattr(getattr(controller, "cfg", None), "guide", None)
+        if guide is not None:  # a planner filtering a policy's commands (lidar_planner guide=...)
+            check_controller(guide, game.env)
+            controller.bind_guide(WithExploration(_load(guide)["navigator_actor"], True))
+        return controller
     return WithExploration(_load(name)["navigator_actor"], deterministic)
 
 

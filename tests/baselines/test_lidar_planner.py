@@ -129,3 +129,45 @@ def test_lidar_planner_options_are_validated():
         controller_config("lidar_planner", segment_gap=0.0)
     with pytest.raises(ConfigError, match=r"controller\.models"):
         controller_config("lidar_planner", models=["telepathy"])
+
+
+def _guided_head_on(steps: int = 40) -> tuple[bool, bool]:
+    """(collided, followed the guide at the start) for the planner filtering ``straight``'s commands
+    against one interceptor crossing the robot's path (tests/baselines/test_oracle.py's case)."""
+    env = make_env("chasing", num_envs=1, **{"scenario.n_adversaries": 1, "scenario.tau": 1.0})
+    env.cfg.env.aggressiveness.max_speed = [0.0, 1.0]
+    td = place(env, [[0.0, 0.0, 0.0], [3.0, 2.0, -math.pi / 2]], [[6.0, 0.0]])
+    straight = make_controller("straight", env.cfg)
+    planner = make_controller("lidar_planner", env.cfg)
+    planner.bind_guide(straight)
+    adversary = ScriptedAdversary(env.cfg.env, 1, "lead")
+    first = None
+    for _ in range(steps):
+        td = adversary(planner(td))
+        if first is None:
+            first = torch.equal(td["navigator", "action"], straight(td.clone())["navigator", "action"])
+        nxt = env.step(td)["next"]
+        if bool(nxt["navigator", "info", "collided"].any()):
+            return True, bool(first)
+        if bool(nxt["done"].any()):
+            break
+        td = nxt
+    return False, bool(first)
+
+
+def test_a_guided_planner_keeps_its_guides_safe_commands_and_overrides_the_fatal_ones():
+    assert _head_on("straight")
+    collided, followed = _guided_head_on()
+    assert followed  # 3.6 m off, heading the same way, straight's first command is safe
+    assert not collided
+
+
+def test_the_guide_option_binds_a_policy_and_names_an_unknown_one():
+    from navrl.evaluation.controllers import build_controller
+
+    env = make_env("chasing", num_envs=2, **{"scenario.n_adversaries": 2})
+    planner = build_controller("lidar_planner", env.cfg, {"guide": "navrl_robust_dagger"})
+    assert planner.guide is not None
+    assert planner(env.reset())["navigator", "action"].shape == (2, 1, 2)
+    with pytest.raises(ConfigError, match="unknown controller 'nobody'"):
+        build_controller("lidar_planner", env.cfg, {"guide": "nobody"})
