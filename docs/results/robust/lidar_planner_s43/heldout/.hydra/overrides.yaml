@@ -1,0 +1,5 @@
+- kind=robust
+- suite=heldout
+- controllers=[lidar_planner]
+- scenarios=[chasing,blocking,crossing]
+- episodes=100

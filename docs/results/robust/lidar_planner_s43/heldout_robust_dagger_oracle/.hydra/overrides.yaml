@@ -1,0 +1,5 @@
+- kind=robust
+- suite=heldout
+- controllers=[/work/main/docs/results/robust/policies/robust_dagger_oracle.pt]
+- scenarios=[chasing,blocking,crossing]
+- episodes=200

@@ -1,0 +1,4 @@
+- kind=robust
+- controllers=[lidar_planner]
+- scenarios=[chasing,blocking,crossing]
+- episodes=100
