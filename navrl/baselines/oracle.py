@@ -13,7 +13,7 @@ from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torch import Tensor
 
-from navrl.config.controller_schema import OracleConfig
+from navrl.config.controller_schema import OracleConfig, SamplingPlannerConfig
 from navrl.config.schema import EnvConfig
 from navrl.game.aggressiveness import aggressiveness
 from navrl.game.scripted import ScriptedAdversary
@@ -57,7 +57,7 @@ def predicted_commands(
 
 
 def rollout_costs(
-    cfg: OracleConfig, candidates: Tensor, scripted: ScriptedAdversary, model: str, pose: Tensor,
+    cfg: SamplingPlannerConfig, candidates: Tensor, scripted: ScriptedAdversary, model: str, pose: Tensor,
     velocity: Tensor, goal: Tensor, half: Tensor, present: Tensor, *, v_max: Tensor,
     tau: Tensor | None = None, wall: Tensor | None = None, static: Tensor | None = None,
     static_present: Tensor | None = None,

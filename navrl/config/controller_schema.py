@@ -29,18 +29,15 @@ ORACLE_MODELS = ("pursuit", "lead", "blocker", "constant_velocity")
 
 
 @dataclass
-class OracleConfig:
-    """A predictive-sampling planner with the privileged state: a ceiling, not a deployable robot.
+class SamplingPlannerConfig:
+    """The predictive-sampling planners' keys (:class:`OracleConfig`, :class:`LidarPlannerConfig`).
 
-    At every env step it tries a grid of constant commands (``n_speeds`` x
-    ``n_turns`` over the robot's command box) for ``horizon_steps`` prediction steps of
-    ``prediction_dt`` s, predicts the adversaries with each of ``models`` (the scripted strategies
-    at their true v_max, or constant velocity) and keeps the command whose worst model is best:
-    a collision costs ``collision_cost`` (earlier is worse), progress to the goal earns
-    ``progress_weight`` per m, and clearance below ``margin`` m costs ``clearance_weight`` per m.
-    ``sensing``: ``full`` plans against every adversary wherever it is; ``lidar_range`` only against
-    those with a corner within the LIDAR's range (env.lidar.max_range) of the robot (occlusion
-    ignored): the ceiling for a robot that sees no farther than its LIDAR.
+    At every env step a planner tries a grid of constant commands (``n_speeds`` x ``n_turns`` over
+    the robot's command box) for ``horizon_steps`` prediction steps of ``prediction_dt`` s,
+    predicts the adversaries with each of ``models`` (scripted strategies, or constant velocity)
+    and keeps the command whose worst model is best: a collision costs ``collision_cost``
+    (earlier is worse), progress to the goal earns ``progress_weight`` per m, and clearance below
+    ``margin`` m costs ``clearance_weight`` per m.
     """
 
     name: str = "oracle"
@@ -53,11 +50,23 @@ class OracleConfig:
     progress_weight: float = 1.0
     margin: float = 0.3
     clearance_weight: float = 2.0
+
+
+@dataclass
+class OracleConfig(SamplingPlannerConfig):
+    """The predictive-sampling planner with the privileged state: a ceiling, not a deployable
+    robot. It reads every agent's exact pose and velocity and predicts the adversaries at their
+    true v_max (keys: :class:`SamplingPlannerConfig`). ``sensing``: ``full`` plans against every
+    adversary wherever it is; ``lidar_range`` only against those with a corner within the LIDAR's
+    range (env.lidar.max_range) of the robot (occlusion ignored): the ceiling for a robot that
+    sees no farther than its LIDAR.
+    """
+
     sensing: str = "full"
 
 
 @dataclass
-class LidarPlannerConfig:
+class LidarPlannerConfig(SamplingPlannerConfig):
     """The oracle's planner on the robot's own senses: deployable (it reads LIDAR, goal, velocity).
 
     People are the scan's segments (neighbouring hits closer than ``segment_gap`` m) no wider than
@@ -67,20 +76,11 @@ class LidarPlannerConfig:
     LIDAR frame; it is predicted by each of ``models`` at its observed speed clamped to
     ``speed_bounds`` (m/s) and faces the robot when slower than ``moving_speed``; a command's cost
     is its worst model's plus ``nominal_weight`` x its cost under constant velocity (the tie-break
-    where every command fails the worst case). The planning keys
-    (candidates, horizon, costs) are the oracle's (:class:`OracleConfig`).
+    where every command fails the worst case). The planning keys (candidates, horizon, costs) are
+    the oracle's (:class:`SamplingPlannerConfig`).
     """
 
     name: str = "lidar_planner"
-    n_speeds: int = 5
-    n_turns: int = 7
-    horizon_steps: int = 8
-    prediction_dt: float = 0.2
-    models: list[str] = field(default_factory=lambda: list(ORACLE_MODELS))
-    collision_cost: float = 100.0
-    progress_weight: float = 1.0
-    margin: float = 0.3
-    clearance_weight: float = 2.0
     segment_gap: float = 0.3
     max_obstacle_width: float = 0.8
     half_size: list[float] = field(default_factory=lambda: [0.05, 0.2])
@@ -194,17 +194,23 @@ def validate_straight(cfg: StraightConfig, prefix: str = "controller") -> Straig
     return cfg
 
 
-def validate_oracle(cfg: OracleConfig, prefix: str = "controller") -> OracleConfig:
-    """Checks an OracleConfig (raises ConfigError naming the key); returns it."""
+def _validate_sampling(cfg: SamplingPlannerConfig, prefix: str) -> None:
+    """Checks the keys of :class:`SamplingPlannerConfig` (raises ConfigError naming the key)."""
     for name in ("n_speeds", "n_turns", "horizon_steps"):
-        if getattr(cfg, name) < 1:
-            fail(f"{prefix}.{name}", getattr(cfg, name), "an integer >= 1")
+        value = getattr(cfg, name)
+        if not is_int(value) or value < 1:
+            fail(f"{prefix}.{name}", value, "an integer >= 1")
     for name in ("prediction_dt", "collision_cost", "progress_weight"):
         _positive(prefix, name, getattr(cfg, name))
     for name in ("margin", "clearance_weight"):
         _positive(prefix, name, getattr(cfg, name), zero=True)
     if not cfg.models or any(m not in ORACLE_MODELS for m in cfg.models):
         fail(f"{prefix}.models", cfg.models, f"a non-empty subset of {list(ORACLE_MODELS)}")
+
+
+def validate_oracle(cfg: OracleConfig, prefix: str = "controller") -> OracleConfig:
+    """Checks an OracleConfig (raises ConfigError naming the key); returns it."""
+    _validate_sampling(cfg, prefix)
     if cfg.sensing not in ORACLE_SENSING:
         fail(f"{prefix}.sensing", cfg.sensing, f"one of {list(ORACLE_SENSING)}")
     return cfg
@@ -212,16 +218,15 @@ def validate_oracle(cfg: OracleConfig, prefix: str = "controller") -> OracleConf
 
 def validate_lidar_planner(cfg: LidarPlannerConfig, prefix: str = "controller") -> LidarPlannerConfig:
     """Checks a LidarPlannerConfig (raises ConfigError naming the key); returns it."""
-    for name in ("n_speeds", "n_turns", "horizon_steps", "max_tracks", "static_points"):
+    _validate_sampling(cfg, prefix)
+    for name in ("max_tracks", "static_points"):
         value = getattr(cfg, name)
         if not is_int(value) or value < 1:
             fail(f"{prefix}.{name}", value, "an integer >= 1")
-    for name in ("prediction_dt", "collision_cost", "progress_weight", "segment_gap", "max_obstacle_width"):
+    for name in ("segment_gap", "max_obstacle_width"):
         _positive(prefix, name, getattr(cfg, name))
-    for name in ("margin", "clearance_weight", "moving_speed", "nominal_weight", "guide_slack"):
+    for name in ("moving_speed", "nominal_weight", "guide_slack"):
         _positive(prefix, name, getattr(cfg, name), zero=True)
-    if not cfg.models or any(m not in ORACLE_MODELS for m in cfg.models):
-        fail(f"{prefix}.models", cfg.models, f"a non-empty subset of {list(ORACLE_MODELS)}")
     for name in ("half_size", "speed_bounds"):
         pair = list(getattr(cfg, name))
         if len(pair) != 2 or not all(is_number(x) for x in pair) or not 0 <= pair[0] <= pair[1]:
