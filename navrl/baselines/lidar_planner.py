@@ -96,8 +96,10 @@ class LidarPlanner(TensorDictModuleBase):
         near = reach.topk(p, dim=-1, largest=False).indices
         static = tracks.static.gather(1, near[..., None].expand(b, p, 2))
         static_present = solid.gather(1, near)
-        # Points beyond what the robot can reach within the horizon cannot be hit.
-        horizon_reach = env.limits.navigator_v_max * cfg.horizon_steps * cfg.prediction_dt + cfg.margin + 0.5
+        # Points farther than the robot can drive within the horizon, plus its corner and the
+        # clearance margin, can add no cost at all: dropping them changes no score.
+        travel = env.limits.navigator_v_max * cfg.horizon_steps * cfg.prediction_dt
+        horizon_reach = travel + env.limits.navigator_half_size * 1.42 + cfg.margin
         static_present &= static.norm(dim=-1) <= horizon_reach
         return {"pose": pose, "velocity": vel, "goal": goal, "half_size": half, "present": present,
                 "v_max": v_max, "static": static, "static_present": static_present}  # fmt: skip
