@@ -10,6 +10,7 @@ import torch
 
 from navrl.baselines import controller_config, make_controller
 from navrl.baselines.lidar_tracks import past_to_current, segment_scan, track_obstacles
+from navrl.baselines.oracle import rollout_costs
 from navrl.config import ConfigError
 from navrl.game.scripted import ScriptedAdversary
 from navrl.sim.lidar import beam_angles
@@ -171,3 +172,102 @@ def test_the_guide_option_binds_a_policy_and_names_an_unknown_one():
     assert planner(env.reset())["navigator", "action"].shape == (2, 1, 2)
     with pytest.raises(ConfigError, match="unknown controller 'nobody'"):
         build_controller("lidar_planner", env.cfg, {"guide": "nobody"})
+
+
+def _planner(**options):
+    env = make_env("chasing", num_envs=1, **{"scenario.n_adversaries": 1})
+    return make_controller("lidar_planner", env.cfg, **options), env
+
+
+def test_each_person_gets_a_twin_at_its_spot_facing_the_robot():
+    planner, _ = _planner()
+    # The robot at the origin; one person 2 m ahead walking left (+y), one 1 m to the left walking away.
+    view = {
+        "pose": torch.tensor([[[0.0, 0.0, 0.0], [2.0, 0.0, math.pi / 2], [0.0, 1.0, math.pi / 2]]]),
+        "velocity": torch.tensor([[[0.5, 0.0], [1.2, 0.0], [0.8, 0.0]]]),
+        "half_size": torch.tensor([[0.13, 0.1, 0.2]]),
+        "present": torch.tensor([[True, True, False]]),
+        "v_max": torch.tensor([[1.2, 0.8]]),
+        "goal": torch.tensor([[[5.0, 0.0]]]),
+    }
+    twins = planner._with_facing_twins(view)
+    # Itself first, then the twins in the same order: same spot, size, speed and presence ...
+    torch.testing.assert_close(twins["pose"][0, :3], view["pose"][0])
+    torch.testing.assert_close(twins["pose"][0, 3:, :2], view["pose"][0, 1:, :2])
+    torch.testing.assert_close(twins["velocity"][0, 3:], view["velocity"][0, 1:])
+    assert twins["half_size"][0].tolist() == pytest.approx([0.13, 0.1, 0.2, 0.1, 0.2])
+    assert twins["present"][0].tolist() == [True, True, False, True, False]
+    assert twins["v_max"][0].tolist() == pytest.approx([1.2, 0.8, 1.2, 0.8])
+    # ... but heading at the robot: from (2, 0) that is pi, from (0, 1) it is -pi/2.
+    heading = twins["pose"][0, 3:, 2]
+    torch.testing.assert_close(
+        torch.stack((heading.cos(), heading.sin()), -1), torch.tensor([[-1.0, 0.0], [0.0, -1.0]])
+    )
+    torch.testing.assert_close(twins["goal"], view["goal"])
+
+
+def _frames(*arcs_per_frame: tuple[tuple[int, int, float], ...]) -> torch.Tensor:
+    """Scans [1, F, R], oldest first, each frame's arcs as in :func:`_scan`."""
+    return torch.cat([_scan(*arcs) for arcs in arcs_per_frame])[None]
+
+
+def test_a_standing_persons_hits_are_static_points_and_a_walking_ones_are_not():
+    planner, _ = _planner()
+    goal, still = torch.tensor([[5.0, 0.0]]), torch.zeros(1, 2)
+    person = (0, 4, 1.5)  # a 0.1 m arc 1.5 m ahead, narrow: a person
+    standing = planner.robot_frame_state(_frames((person,), (person,), (person,)), goal, still)
+    assert standing["present"][0].tolist() == [True, True]  # the robot, one person
+    points = standing["static"][0][standing["static_present"][0]]
+    assert points.shape[0] == 5
+    expected = torch.stack([_point(b, 1.5) for b in range(5)])
+    torch.testing.assert_close(points[points[:, 1].argsort()], expected[expected[:, 1].argsort()])
+    # The same person 0.1 m nearer than a frame ago (1 m/s towards the robot at dt 0.1 s): moving,
+    # so its hits are not static; it is predicted by the models instead.
+    walking = planner.robot_frame_state(_frames((person,), ((0, 4, 1.6),), (person,)), goal, still)
+    assert walking["present"][0].tolist() == [True, True]
+    assert not walking["static_present"].any()
+    assert planner.env.dt == pytest.approx(0.1)
+    speed = walking["velocity"][0, 1, 0].item()
+    assert speed == pytest.approx(1.0, abs=0.1)
+
+
+def test_where_every_command_fails_the_worst_case_constant_velocity_picks_a_survivor():
+    # A person 1 m ahead and 1 m to the left, crossing to the right at 1.5 m/s: a pursuer that fast
+    # catches every command within the horizon, yet kept on its course it passes in front.
+    planner, _ = _planner()
+    view = {
+        "pose": torch.tensor([[[0.0, 0.0, 0.0], [1.0, 1.0, -math.pi / 2]]]),
+        "velocity": torch.tensor([[[0.0, 0.0], [1.5, 0.0]]]),
+        "goal": torch.tensor([[[5.0, 0.0]]]),
+        "half_size": torch.tensor([[0.13, 0.2]]),
+        "present": torch.tensor([[True, True]]),
+        "v_max": torch.tensor([[1.5]]),
+    }
+    cfg = planner.cfg
+    twin = planner._with_facing_twins(view)
+
+    def cost(model, v):
+        return rollout_costs(
+            cfg, planner.candidates, planner.scripted, model, v["pose"], v["velocity"], v["goal"],
+            v["half_size"], v["present"], v_max=v["v_max"],
+        )[0]  # fmt: skip
+
+    # A collision costs at least half of collision_cost (the last step's discount); a free command
+    # at most its clearance and lost progress (a few units): a quarter tells them apart.
+    fails = cfg.collision_cost / 4
+    worst = torch.stack([cost(m, view if m == "constant_velocity" else twin) for m in cfg.models]).amax(0)
+    nominal = cost("constant_velocity", view)
+    assert bool((worst > fails).all())  # the premise: no command survives the worst case
+    assert bool((nominal > fails).any()) and bool((nominal < fails).any())
+    pick = (worst + cfg.nominal_weight * nominal).argmin()
+    assert nominal[pick].item() < fails  # the tie-break picks a survivor of constant velocity ...
+    assert nominal[worst.argmin()].item() > fails  # ... where the worst case alone picks a fatal one
+    # The planner's forward combines its models the same way (its perception replaced by this view).
+    from tensordict import TensorDict
+
+    seen = {**view, "static": torch.zeros(1, 1, 2), "static_present": torch.zeros(1, 1, dtype=torch.bool)}
+    planner.robot_frame_state = lambda *_: seen
+    obs = {"lidar": torch.full((1, 1, 3, 360), MAX_RANGE), "goal_polar": torch.tensor([[[5.0, 0.0]]]),
+           "velocity": torch.zeros(1, 1, 2)}  # fmt: skip
+    td = TensorDict({"navigator": {"observation": obs}}, batch_size=[1])
+    torch.testing.assert_close(planner(td)["navigator", "action"][0, 0], planner.candidates[pick])
