@@ -105,6 +105,12 @@ teacher:
   # of `scene` there, e.g. an assertive `scene` for swap-like layouts and a courteous one for rings
   # (session 42); null: `scene` labels every self-play row.
   scene_ring: null
+  # A safety filter over the adversarial rows' teachers (controller and routes; not scene ones): a
+  # planner with a guide option (lidar_planner) that keeps each teacher's command unless it scores
+  # filter_options.guide_slack worse than its best, e.g. teacher.filter=lidar_planner
+  # +teacher.filter_options.guide_slack=20 (the planner's conf/controller keys, not guide); null: off.
+  filter: null
+  filter_options: {}
 
 hydra:
   run:

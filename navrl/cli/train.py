@@ -61,7 +61,40 @@ def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
         teachers[route] = build_controller(name, game)
         if frames:  # a teacher with a shorter history than the student's reads its newest frames
             teachers[route] = LatestFrames(teachers[route], frames)
+    if train_cfg.teacher.filter is not None:
+        teachers = filtered_teachers(train_cfg, teachers)
     return teachers
+
+
+def filtered_teachers(
+    train_cfg: TrainConfig, teachers: dict[str, TensorDictModuleBase]
+) -> dict[str, TensorDictModuleBase]:
+    """``teachers`` with each adversarial route's module the guide of its own ``teacher.filter``
+    planner (built with ``teacher.filter_options``); the self-play rows' teachers unchanged."""
+    from navrl.baselines import available_controllers, controller_config, make_controller
+    from navrl.config.schema import fail
+    from navrl.config.train_schema import SCENE_TEACHERS
+
+    t, game = train_cfg.teacher, train_cfg.game()
+    if t.filter not in available_controllers() or "guide" not in vars(controller_config(t.filter)):
+        fail("teacher.filter", t.filter, "a planner with a guide option (lidar_planner) or null")
+    options = dict(t.filter_options)
+    try:
+        controller_config(t.filter, **options)
+    except ConfigError as err:
+        fail("teacher.filter_options", options, str(err))
+    out = dict(teachers)
+    for route, guide in teachers.items():
+        if route in SCENE_TEACHERS:
+            continue
+        planner = make_controller(t.filter, game, **options)
+        seen = {tuple(k) if isinstance(k, tuple) else (k,) for k in planner.in_keys}
+        if not {tuple(k) if isinstance(k, tuple) else (k,) for k in guide.in_keys} <= seen:
+            name = t.names()[route]
+            fail("teacher.filter", t.filter, f"null with teacher {name} (it reads more than the observation)")
+        planner.bind_guide(guide)
+        out[route] = planner
+    return out
 
 
 @hydra.main(config_path=str(CONF_DIR), config_name="train", version_base=None)

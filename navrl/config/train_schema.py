@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import torch
 
@@ -276,6 +277,13 @@ class TeacherConfig:
     # ``scene`` there: e.g. an assertive ``scene`` for the random layouts (swap6's time) and a
     # courteous one where all robots meet at once (circle's success). null: ``scene`` labels them.
     scene_ring: str | None = None
+    # A safety filter over the adversarial rows' teachers (``controller`` and ``routes``, not the
+    # self-play ones): a planner with a ``guide`` option (lidar_planner) that keeps each teacher's
+    # command unless it scores ``guide_slack`` worse than the planner's best, e.g. specialists'
+    # labels with the planner's goal-aware dodges where they are predicted to collide; null: off.
+    filter: str | None = None
+    # That planner's options (its conf/controller keys, e.g. {guide_slack: 20.0}); not ``guide``.
+    filter_options: dict[str, Any] = field(default_factory=dict)
 
     def names(self) -> dict[str, str]:
         """Every teacher by what it labels: ``"*"`` for ``controller`` (all unrouted rows),
@@ -578,6 +586,15 @@ def validate_teacher(cfg: TrainConfig) -> None:
         if t.scene is None or cfg.scene_rows.ring_share == 0:
             need = "null unless teacher.scene and scene_rows.ring_share > 0"
             fail("teacher.scene_ring", t.scene_ring, need)
+    if t.filter is not None:
+        if not isinstance(t.filter, str) or not t.filter.strip():
+            fail("teacher.filter", t.filter, "a planner with a guide option (lidar_planner) or null")
+        if t.controller is None and not any(t.routes.values()):
+            fail("teacher.filter", t.filter, "null unless teacher.controller or teacher.routes are set")
+    if "guide" in t.filter_options:
+        fail("teacher.filter_options.guide", t.filter_options["guide"], "unset (each route's teacher guides)")
+    if t.filter_options and t.filter is None:
+        fail("teacher.filter_options", dict(t.filter_options), "empty unless teacher.filter is set")
     if not t.names():
         return
     key = "teacher.controller" if t.controller is not None else "teacher.routes"

@@ -600,3 +600,70 @@ def test_imitate_reads_the_replay_in_parts_as_it_reads_their_concatenation(tmp_p
     assert all(torch.allclose(a, b, atol=1e-6) for a, b in zip(after[0][0], after[1][0], strict=True))
     moved = max(float((a - b).abs().max()) for a, b in zip(after[0][0], initial, strict=True))
     assert moved > 0  # the steps were taken
+
+
+FILTERED = [*ROUTED, "teacher.routes.pursuit=navrl_robust", "teacher.filter=lidar_planner"]
+
+
+def test_a_filtered_route_labels_what_the_planner_guided_by_its_teacher_commands(tmp_path):
+    from navrl.baselines.lidar_planner import LidarPlanner
+    from navrl.cli.train import build_teachers
+    from navrl.evaluation.controllers import build_controller
+
+    cfg = tiny_config(*FILTERED, "+teacher.filter_options.guide_slack=5.0")
+    teachers = build_teachers(cfg)
+    assert isinstance(teachers["pursuit"], LidarPlanner) and teachers["pursuit"].cfg.guide_slack == 5.0
+    data = _labelled_batch(Trainer(cfg, tmp_path, teacher=teachers))
+    rows = data[data.get(TEACHER_MASK_KEY)[..., 0, 0]]
+    game = cfg.game()
+    keys = teachers["pursuit"].in_keys
+    guided = build_controller("lidar_planner", game, {"guide": "navrl_robust", "guide_slack": 5.0})
+    expected = guided(rows.select(*keys).clone()).get(("navigator", "action"))
+    torch.testing.assert_close(rows.get(TEACHER_KEY), expected)
+    # The filter changes some labels and keeps others: neither the teacher's nor the planner's alone.
+    policy = build_controller("navrl_robust", game)(rows.select(*keys).clone()).get(("navigator", "action"))
+    kept = (expected - policy).abs().amax(-1) < 1e-6
+    assert bool(kept.any()) and not bool(kept.all())
+
+
+def test_an_endless_slack_leaves_the_teachers_commands():
+    from navrl.cli.train import build_teachers
+    from navrl.evaluation.controllers import build_controller
+    from navrl.game import NavigationGame
+
+    cfg = tiny_config(*FILTERED, "+teacher.filter_options.guide_slack=1e9")
+    td = NavigationGame(cfg.game()).rollout(4)[:, -1]
+    planner = build_teachers(cfg)["pursuit"]
+    own = build_controller("navrl_robust", cfg.game())(td.select(*planner.in_keys).clone())
+    torch.testing.assert_close(
+        planner(td.clone()).get(("navigator", "action")), own.get(("navigator", "action"))
+    )
+
+
+@pytest.mark.parametrize(
+    ("overrides", "key"),
+    [
+        (["+teacher.filter_options.guide=navrl_robust"], r"teacher\.filter_options\.guide"),
+        ([*ROUTED, "teacher.routes.pursuit=navrl_robust", "+teacher.filter_options.guide_slack=5"],
+         r"teacher\.filter_options=.*unless teacher\.filter"),
+        (["teacher.filter=lidar_planner"], r"teacher\.filter='lidar_planner'.*unless"),
+    ],
+)  # fmt: skip
+def test_invalid_filters_name_their_key(overrides, key):
+    with pytest.raises(ConfigError, match=key):
+        tiny_config(*overrides)
+
+
+def test_a_filter_must_be_a_guided_planner_over_observation_teachers():
+    from navrl.cli.train import build_teachers
+
+    with pytest.raises(ConfigError, match=r"teacher\.filter='orca'.*guide option"):
+        build_teachers(tiny_config(*ROUTED, "teacher.routes.pursuit=navrl_robust", "teacher.filter=orca"))
+    with pytest.raises(ConfigError, match=r"teacher\.filter_options=.*guide_slack"):
+        build_teachers(tiny_config(*FILTERED, "+teacher.filter_options.guide_slack=-1.0"))
+    with pytest.raises(ConfigError, match=r"teacher\.filter='lidar_planner'.*oracle"):
+        build_teachers(tiny_config(*ROUTED, "teacher.routes.pursuit=oracle", "teacher.filter=lidar_planner"))
+    scene = build_teachers(tiny_config(*SCENE[:-1], *FILTERED[3:], "teacher.scene=navrl_robust",
+                                       *ROUTED, "teacher.routes.pursuit=navrl_robust"))  # fmt: skip
+    assert type(scene["scene"]).__name__ != "LidarPlanner"  # the self-play rows' teacher is not filtered
+    assert type(scene["pursuit"]).__name__ == "LidarPlanner"
