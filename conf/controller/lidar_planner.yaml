@@ -27,3 +27,4 @@ nominal_weight: 1.0      # + this x the cost under constant velocity (the tie-br
 facing_twins: true       # the strategies' predictions also try each person facing the robot (heading unseen)
 guide: null              # a navigator policy whose command is kept unless it scores guide_slack worse
 guide_slack: 10.0        # ... than the best candidate (a collision costs collision_cost): a safety filter
+guide_override: any      # any: override whenever it scores guide_slack worse; safe: only by a command no model sees collide

@@ -139,7 +139,7 @@ class LidarPlanner(TensorDictModuleBase):
         # of a chaser's turn; constant velocity keeps the seen course.
         twin = self._with_facing_twins(view) if self.cfg.facing_twins else view
 
-        def cost(model: str, v: dict[str, Tensor]) -> Tensor:
+        def cost(model: str, v: dict[str, Tensor]) -> tuple[Tensor, Tensor]:
             return rollout_costs(
                 self.cfg,
                 candidates,
@@ -153,21 +153,25 @@ class LidarPlanner(TensorDictModuleBase):
                 v_max=v["v_max"],
                 static=static,
                 static_present=view["static_present"],
+                with_hits=True,
             )
 
-        costs = {
+        scored = {
             model: cost(model, view if model == "constant_velocity" else twin)
             for model in dict.fromkeys([*self.cfg.models, "constant_velocity"])
-        }  # each [B*K, C]
-        worst = torch.stack([costs[m] for m in self.cfg.models]).amax(0)
+        }  # each ([B*K, C] cost, [B*K, C] collides)
+        worst = torch.stack([scored[m][0] for m in self.cfg.models]).amax(0)
         # Where every command fails the worst case, the one that survives people keeping their
         # velocity is the sensible pick: the nominal prediction breaks the tie.
-        worst = worst + self.cfg.nominal_weight * costs["constant_velocity"]
+        worst = worst + self.cfg.nominal_weight * scored["constant_velocity"][0]
         if self.guide is None:
             best = candidates[worst.argmin(-1)]
         else:
             pick = worst[:, :-1].argmin(-1)
             keep = worst[:, -1] <= worst.gather(1, pick[:, None]).squeeze(1) + self.cfg.guide_slack
+            if self.cfg.guide_override == "safe":
+                collides = torch.stack([scored[m][1] for m in self.cfg.models]).any(0)
+                keep |= collides.gather(1, pick[:, None]).squeeze(1)
             pick = torch.where(keep, torch.full_like(pick, candidates.shape[1] - 1), pick)
             best = candidates.gather(1, pick[:, None, None].expand(-1, 1, 2)).squeeze(1)
         td.set((NAV, "action"), best.reshape(*lead, 2).to(lidar.dtype))

@@ -60,14 +60,14 @@ def rollout_costs(
     cfg: SamplingPlannerConfig, candidates: Tensor, scripted: ScriptedAdversary, model: str, pose: Tensor,
     velocity: Tensor, goal: Tensor, half: Tensor, present: Tensor, *, v_max: Tensor,
     tau: Tensor | None = None, wall: Tensor | None = None, static: Tensor | None = None,
-    static_present: Tensor | None = None,
-) -> Tensor:  # fmt: skip
+    static_present: Tensor | None = None, with_hits: bool = False,
+) -> Tensor | tuple[Tensor, Tensor]:  # fmt: skip
     """Cost ``[B, C]`` of holding each candidate command (``[C, 2]``, or ``[B, C, 2]`` per row)
     for ``cfg.horizon_steps`` steps of ``cfg.prediction_dt`` s, the adversaries (agents 1..,
     ``v_max [B, M]`` m/s) predicted by one ``model``. pose ``[B, N, 3]``, velocity ``[B, N, 2]``
     (v, omega), goal ``[B, 1, 2]``, half and present ``[B, N]``; ``wall [B]``: the robot's |x|,
     |y| bound (m) or None; ``static [B, P, 2]`` points (m) the robot must not touch,
-    ``static_present [B, P]``."""
+    ``static_present [B, P]``. ``with_hits``: also whether each command collides ``[B, C]`` bool."""
     b, c = pose.shape[0], candidates.shape[-2]
     n = pose.shape[1]
     flat = b * c
@@ -107,7 +107,7 @@ def rollout_costs(
         cost += cfg.clearance_weight * (cfg.margin - gap).clamp(0.0, cfg.margin) * cfg.prediction_dt
     end = torch.linalg.vector_norm(p[:, 0, :2] - g[:, 0], dim=-1)
     cost -= cfg.progress_weight * (start - end)
-    return cost.reshape(b, c)
+    return (cost.reshape(b, c), hit.reshape(b, c)) if with_hits else cost.reshape(b, c)
 
 
 class OraclePlanner(TensorDictModuleBase):

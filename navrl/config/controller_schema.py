@@ -96,12 +96,17 @@ class LidarPlannerConfig(SamplingPlannerConfig):
     # collision_cost): the planner as a LIDAR safety filter on that policy. null: plan alone.
     guide: str | None = None
     guide_slack: float = 10.0
+    # When the guide is overridden: "any": whenever it scores guide_slack worse; "safe": only by a
+    # command that no model predicts to collide (where every command fails the worst case, e.g.
+    # among robots that all look like chasers, the guide's manners are kept).
+    guide_override: str = "any"
 
 
 ORACLE_SENSING = ("full", "lidar_range")
 # Controllers that plan with the cell's own env and adversaries (``bind(game, adversary)``): they
 # run in evaluation cells only, never as a teacher or as the frozen side of a training run.
 CELL_ONLY_CONTROLLERS = ("clairvoyant",)
+GUIDE_OVERRIDES = ("any", "safe")
 CLAIRVOYANT_RISK = ("mean", "worst")
 
 
@@ -227,6 +232,8 @@ def validate_lidar_planner(cfg: LidarPlannerConfig, prefix: str = "controller") 
         _positive(prefix, name, getattr(cfg, name))
     for name in ("moving_speed", "nominal_weight", "guide_slack"):
         _positive(prefix, name, getattr(cfg, name), zero=True)
+    if cfg.guide_override not in GUIDE_OVERRIDES:
+        fail(f"{prefix}.guide_override", cfg.guide_override, f"one of {list(GUIDE_OVERRIDES)}")
     for name in ("half_size", "speed_bounds"):
         pair = list(getattr(cfg, name))
         if len(pair) != 2 or not all(is_number(x) for x in pair) or not 0 <= pair[0] <= pair[1]:

@@ -271,3 +271,49 @@ def test_where_every_command_fails_the_worst_case_constant_velocity_picks_a_surv
            "velocity": torch.zeros(1, 1, 2)}  # fmt: skip
     td = TensorDict({"navigator": {"observation": obs}}, batch_size=[1])
     torch.testing.assert_close(planner(td)["navigator", "action"][0, 0], planner.candidates[pick])
+
+
+def test_a_safe_override_keeps_the_guide_where_every_command_collides():
+    # Ringed by four people 0.6 m away running at the robot at 1.5 m/s (pursuers in the worst case):
+    # every command collides, so "safe" keeps the guide's; "any" takes the planner's least bad one.
+    from tensordict import TensorDict
+    from tensordict.nn import TensorDictModule
+
+    env = make_env("chasing", num_envs=1, **{"scenario.n_adversaries": 1})
+    straight = make_controller("straight", env.cfg)
+
+    def ring(reading: float) -> tuple[tuple[int, int, float], ...]:
+        return tuple((b, b + 4, reading) for b in (43, 133, 223, 313))
+
+    # Closing in at 1.5 m/s (0.15 m a 0.1 s frame): at 0.6 m now.
+    lidar = _frames(ring(0.9), ring(0.75), ring(0.6))[:, None]
+    obs = {"lidar": lidar, "goal_polar": torch.tensor([[[5.0, 0.0]]]), "velocity": torch.zeros(1, 1, 2)}
+    td = TensorDict({"navigator": {"observation": obs}}, batch_size=[1])
+    # The guide turns left at full speed, into the person at +45 degrees: the earliest collision.
+    into_person = TensorDictModule(
+        lambda v: v.new_tensor([1.0, env.cfg.env.limits.navigator_omega_max]).expand_as(v).clone(),
+        in_keys=[("navigator", "observation", "velocity")], out_keys=[("navigator", "action")],
+    )  # fmt: skip
+    guide = into_person(td.clone())["navigator", "action"]
+    picked = {}
+    for override in ("any", "safe"):
+        planner = make_controller("lidar_planner", env.cfg, guide_override=override, guide_slack=0.0)
+        planner.bind_guide(into_person)
+        picked[override] = planner(td.clone())["navigator", "action"]
+    torch.testing.assert_close(picked["safe"], guide)
+    assert not torch.allclose(picked["any"], guide)
+    # One person 2 m ahead, on the way to the goal: turning away escapes even a 1.5 m/s pursuer, so
+    # both rules override the guide (straight on, into it) the same way.
+    obs["lidar"] = _frames(*[((358, 362, 2.0),)] * 3)[:, None]
+    td = TensorDict({"navigator": {"observation": obs}}, batch_size=[1])
+    for override in ("any", "safe"):
+        planner = make_controller("lidar_planner", env.cfg, guide_override=override, guide_slack=0.0)
+        planner.bind_guide(straight)
+        picked[override] = planner(td.clone())["navigator", "action"]
+    assert not torch.allclose(picked["safe"], straight(td.clone())["navigator", "action"])
+    torch.testing.assert_close(picked["safe"], picked["any"])
+
+
+def test_an_unknown_guide_override_is_refused():
+    with pytest.raises(ConfigError, match=r"controller\.guide_override"):
+        controller_config("lidar_planner", guide_override="sometimes")
