@@ -93,6 +93,12 @@ CONTROLLERS: dict[str, ControllerSpec] = {
         OracleConfig, validate_oracle, _oracle, {"name": "oracle_lidar_range", "sensing": "lidar_range"}
     ),
     "lidar_planner": ControllerSpec(LidarPlannerConfig, validate_lidar_planner, _lidar_planner),
+    "lidar_guard": ControllerSpec(
+        LidarPlannerConfig,
+        validate_lidar_planner,
+        _lidar_planner,
+        {"name": "lidar_guard", "guide": "navrl_robust_dagger", "guide_override": "safe"},
+    ),
     "clairvoyant": ControllerSpec(ClairvoyantConfig, validate_clairvoyant, _clairvoyant),
 }
 CELL_ONLY = CELL_ONLY_CONTROLLERS
@@ -131,6 +137,8 @@ def make_controller(name: str, game_cfg: GameConfig | EnvConfig, **options: Any)
 
     ``name``: straight, orca, orca_authors, cadrl, oracle (a privileged planner: a ceiling),
     oracle_lidar_range (the same planner seeing adversaries only within the LIDAR's range),
+    lidar_planner (the same planner on the robot's own LIDAR), lidar_guard (it guarding the
+    shipped navrl_robust_dagger: that policy's command unless a safe one scores far better),
     clairvoyant (a rollout planner over the game itself; evaluation cells bind it to their
     adversaries, see :data:`CELL_ONLY`).
     ``game_cfg``: the env's GameConfig (or its EnvConfig), for dt and command limits.

@@ -22,7 +22,7 @@ def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
     policies (their deterministic command, read through the training env's LIDAR, or its newest
     frames for a policy that stacked fewer); ``"scene"`` / ``"scene_ring"`` for ``teacher.scene`` /
     ``teacher.scene_ring`` (the self-play rows, baselines built for their env)."""
-    from navrl.baselines import CELL_ONLY, available_controllers, make_controller
+    from navrl.baselines import CELL_ONLY, available_controllers
     from navrl.config.schema import fail
     from navrl.config.train_schema import SCENE_RING_TEACHER, SCENE_TEACHER, SCENE_TEACHERS
     from navrl.evaluation.controllers import (
@@ -44,7 +44,8 @@ def build_teachers(train_cfg: TrainConfig) -> dict[str, TensorDictModuleBase]:
         key = keys.get(route, f"teacher.routes.{route}")
         if name in baselines:
             # the self-play rows carry the same state keys as the game's, from their own env
-            teachers[route] = make_controller(name, scene_game if route in SCENE_TEACHERS else game)
+            # (build_controller: a planner preset with a guide, e.g. lidar_guard, gets its guide bound)
+            teachers[route] = build_controller(name, scene_game if route in SCENE_TEACHERS else game)
             continue
         if name in available_controllers():  # evaluation-only (reads what a trainer does not collect)
             fail(key, name, f"one of {baselines}, a shipped policy, a path/to/policy.pt or null")

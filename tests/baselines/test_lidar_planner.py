@@ -317,3 +317,16 @@ def test_a_safe_override_keeps_the_guide_where_every_command_collides():
 def test_an_unknown_guide_override_is_refused():
     with pytest.raises(ConfigError, match=r"controller\.guide_override"):
         controller_config("lidar_planner", guide_override="sometimes")
+
+
+def test_lidar_guard_is_the_planner_guarding_the_shipped_student_with_safe_overrides():
+    from navrl.evaluation.controllers import build_controller
+
+    env = make_env("chasing", num_envs=2, **{"scenario.n_adversaries": 2})
+    guard = build_controller("lidar_guard", env.cfg)
+    assert (guard.cfg.guide, guard.cfg.guide_override) == ("navrl_robust_dagger", "safe")
+    assert guard.guide is not None
+    td = env.reset()
+    student = build_controller("navrl_robust_dagger", env.cfg)(td.select(*guard.in_keys).clone())
+    # At the start nobody is near: the student's command stands.
+    torch.testing.assert_close(guard(td.clone())["navigator", "action"], student["navigator", "action"])

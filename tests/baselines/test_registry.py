@@ -15,7 +15,8 @@ from navrl.config.schema import GameConfig
 
 
 def test_names():
-    names = ["cadrl", "clairvoyant", "lidar_planner", "oracle", "oracle_lidar_range", "orca", "orca_authors"]
+    names = ["cadrl", "clairvoyant", "lidar_guard", "lidar_planner", "oracle", "oracle_lidar_range", "orca"]
+    names.append("orca_authors")
     names.append("straight")
     assert available_controllers() == names
 
@@ -23,7 +24,7 @@ def test_names():
 def test_unknown_name_lists_the_available_ones():
     with pytest.raises(
         ValueError,
-        match=r"unknown controller .rvo.*cadrl, clairvoyant, lidar_planner, oracle, oracle_lidar_range, orca",
+        match=r"unknown controller .rvo.*cadrl, clairvoyant, lidar_guard, lidar_planner, oracle, oracle_",
     ):
         make_controller("rvo", GameConfig())
 
