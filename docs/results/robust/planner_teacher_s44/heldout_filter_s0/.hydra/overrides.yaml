@@ -1,0 +1,5 @@
+- kind=robust
+- suite=heldout
+- controllers=[/work/runs/s44/filter_s0.pt]
+- scenarios=[chasing,blocking,crossing]
+- episodes=100
