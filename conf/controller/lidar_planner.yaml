@@ -28,3 +28,4 @@ facing_twins: true       # the strategies' predictions also try each person faci
 guide: null              # a navigator policy whose command is kept unless it scores guide_slack worse
 guide_slack: 10.0        # ... than the best candidate (a collision costs collision_cost): a safety filter
 guide_override: any      # any: override whenever it scores guide_slack worse; safe: only by a command no model sees collide
+                         # safe_nominal: safe, or where the guide collides under constant velocity and the pick does not

@@ -169,9 +169,16 @@ class LidarPlanner(TensorDictModuleBase):
         else:
             pick = worst[:, :-1].argmin(-1)
             keep = worst[:, -1] <= worst.gather(1, pick[:, None]).squeeze(1) + self.cfg.guide_slack
-            if self.cfg.guide_override == "safe":
+            if self.cfg.guide_override in ("safe", "safe_nominal"):
                 collides = torch.stack([scored[m][1] for m in self.cfg.models]).any(0)
-                keep |= collides.gather(1, pick[:, None]).squeeze(1)
+                unsafe_pick = collides.gather(1, pick[:, None]).squeeze(1)
+                if self.cfg.guide_override == "safe_nominal":
+                    # ... or where the guide's command collides even with everyone keeping their
+                    # velocity, and the pick does not.
+                    nominal_hit = scored["constant_velocity"][1]
+                    rescue = nominal_hit[:, -1] & ~nominal_hit.gather(1, pick[:, None]).squeeze(1)
+                    unsafe_pick &= ~rescue
+                keep |= unsafe_pick
             pick = torch.where(keep, torch.full_like(pick, candidates.shape[1] - 1), pick)
             best = candidates.gather(1, pick[:, None, None].expand(-1, 1, 2)).squeeze(1)
         td.set((NAV, "action"), best.reshape(*lead, 2).to(lidar.dtype))

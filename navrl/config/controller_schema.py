@@ -98,7 +98,8 @@ class LidarPlannerConfig(SamplingPlannerConfig):
     guide_slack: float = 10.0
     # When the guide is overridden: "any": whenever it scores guide_slack worse; "safe": only by a
     # command that no model predicts to collide (where every command fails the worst case, e.g.
-    # among robots that all look like chasers, the guide's manners are kept).
+    # among robots that all look like chasers, the guide's manners are kept); "safe_nominal": also
+    # where the guide's command collides under constant velocity and the planner's pick does not.
     guide_override: str = "any"
 
 
@@ -106,7 +107,7 @@ ORACLE_SENSING = ("full", "lidar_range")
 # Controllers that plan with the cell's own env and adversaries (``bind(game, adversary)``): they
 # run in evaluation cells only, never as a teacher or as the frozen side of a training run.
 CELL_ONLY_CONTROLLERS = ("clairvoyant",)
-GUIDE_OVERRIDES = ("any", "safe")
+GUIDE_OVERRIDES = ("any", "safe", "safe_nominal")
 CLAIRVOYANT_RISK = ("mean", "worst")
 
 

@@ -330,3 +330,43 @@ def test_lidar_guard_is_the_planner_guarding_the_shipped_student_with_safe_overr
     student = build_controller("navrl_robust_dagger", env.cfg)(td.select(*guard.in_keys).clone())
     # At the start nobody is near: the student's command stands.
     torch.testing.assert_close(guard(td.clone())["navigator", "action"], student["navigator", "action"])
+
+
+def test_safe_nominal_also_overrides_a_guide_that_collides_with_people_keeping_their_course():
+    # The tie-break test's crossing person: every command collides in the worst case, so "safe" keeps
+    # the guide; driving straight on also collides with it on its course, so "safe_nominal" does not.
+    from tensordict import TensorDict
+
+    env = make_env("chasing", num_envs=1, **{"scenario.n_adversaries": 1})
+    straight = make_controller("straight", env.cfg)
+    view = {
+        "pose": torch.tensor([[[0.0, 0.0, 0.0], [1.0, 1.0, -math.pi / 2]]]),
+        "velocity": torch.tensor([[[0.0, 0.0], [1.5, 0.0]]]),
+        "goal": torch.tensor([[[5.0, 0.0]]]),
+        "half_size": torch.tensor([[0.13, 0.2]]),
+        "present": torch.tensor([[True, True]]),
+        "v_max": torch.tensor([[1.5]]),
+        "static": torch.zeros(1, 1, 2),
+        "static_present": torch.zeros(1, 1, dtype=torch.bool),
+    }
+    obs = {"lidar": torch.full((1, 1, 3, 360), MAX_RANGE), "goal_polar": torch.tensor([[[5.0, 0.0]]]),
+           "velocity": torch.zeros(1, 1, 2)}  # fmt: skip
+    td = TensorDict({"navigator": {"observation": obs}}, batch_size=[1])
+    guide = straight(td.clone())["navigator", "action"]
+    picked = {}
+    for override in ("safe", "safe_nominal"):
+        planner = make_controller("lidar_planner", env.cfg, guide_override=override)
+        planner.robot_frame_state = lambda *_: view
+        planner.bind_guide(straight)
+        picked[override] = planner(td.clone())["navigator", "action"]
+
+    def hits_on_course(command: torch.Tensor) -> torch.Tensor:
+        people = (view["pose"], view["velocity"], view["goal"], view["half_size"], view["present"])
+        cfg, scripted = planner.cfg, planner.scripted
+        args = (cfg, command.reshape(1, 2), scripted, "constant_velocity", *people)
+        return rollout_costs(*args, v_max=view["v_max"], with_hits=True)[1]
+
+    assert bool(hits_on_course(guide).all())  # the premise: straight on hits the person on its course
+    torch.testing.assert_close(picked["safe"], guide)
+    assert not torch.allclose(picked["safe_nominal"], guide)
+    assert not bool(hits_on_course(picked["safe_nominal"]).any())
