@@ -1,10 +1,11 @@
 """Latency of the sampling planners beside a navigator policy, per control step.
 
-Times one forward of ``lidar_planner`` (the LIDAR-only planner: its perception alone and the whole
-step), ``oracle`` (the same planner on the simulator's exact state) and a navigator policy's
-deterministic command, on real observations of the chasing game (rows stepped with the straight
-controller, so scans hold people at all ranges), for batch sizes of one robot and of an evaluation
-cell. The policy is the reference: the ratios in the table are against it in the same run.
+Times one forward of ``lidar_planner`` (the LIDAR-only planner: its perception alone and the
+whole step), ``lidar_guard`` (it filtering the shipped student's command), ``oracle`` (the same
+planner on the simulator's exact state) and a navigator policy's deterministic command, on real
+observations of the chasing game (rows stepped with the straight controller, so scans hold
+people at all ranges), for batch sizes of one robot and of an evaluation cell. The policy is
+the reference: the ratios in the table are against it in the same run.
 
     python benchmarks/planner_latency.py               # table + benchmarks/results/planner_latency.json
     python benchmarks/planner_latency.py --batch 1 --batch 64 --steps 50 --threads 2
@@ -44,7 +45,7 @@ def observed_rows(batch: int, adversaries: int, seed: int, warm_steps: int = 15)
     torch.manual_seed(seed)
     td = env.reset()
     straight = make_controller("straight", env.cfg)
-    lead = ScriptedAdversary(env.cfg.env, adversaries, "lead")
+    lead = ScriptedAdversary(env.cfg.env, 1, "lead")
     frames = []
     for _ in range(warm_steps):
         td = env.step(lead(straight(td)))["next"]
@@ -94,6 +95,7 @@ def main() -> None:
         planner = make_controller("lidar_planner", env.cfg)
         oracle = make_controller("oracle", env.cfg)
         policy = build_controller(args.policy, env.cfg)
+        guard = build_controller("lidar_guard", env.cfg)
         obs = planner.in_keys
 
         def perception(td, planner=planner):
@@ -108,6 +110,7 @@ def main() -> None:
             "policy": time_calls(policy, inputs, args.warmup),
             "lidar_planner": time_calls(planner, inputs, args.warmup),
             "lidar_planner perception": time_calls(perception, inputs, args.warmup),
+            "lidar_guard": time_calls(guard, inputs, args.warmup),
             "oracle": time_calls(oracle, [frames[i % len(frames)] for i in range(args.steps)], args.warmup),
         }
         results[str(batch)] = rows

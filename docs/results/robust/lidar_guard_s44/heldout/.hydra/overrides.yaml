@@ -1,0 +1,7 @@
+- kind=robust
+- suite=heldout
+- controllers=[lidar_planner]
+- +controller_options.lidar_planner.guide=navrl_robust_dagger
+- +controller_options.lidar_planner.guide_override=safe
+- scenarios=[chasing,blocking,crossing]
+- episodes=100

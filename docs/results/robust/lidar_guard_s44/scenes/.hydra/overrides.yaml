@@ -1,0 +1,6 @@
+- controllers=[lidar_planner]
+- +controller_options.lidar_planner.guide=navrl_robust_dagger
+- +controller_options.lidar_planner.guide_override=safe
+- scenarios=[swap6,circle]
+- episodes=50
+- start_jitter=0.1

@@ -1,0 +1,5 @@
+- controllers=[lidar_guard]
+- +controller_options.lidar_guard.guide_override=safe_nominal
+- scenarios=[swap6,circle]
+- episodes=50
+- start_jitter=0.1

@@ -1,0 +1,4 @@
+- kind=robust
+- controllers=[lidar_guard]
+- scenarios=[chasing,blocking,crossing]
+- episodes=50
