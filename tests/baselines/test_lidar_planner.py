@@ -231,18 +231,26 @@ def test_a_standing_persons_hits_are_static_points_and_a_walking_ones_are_not():
     assert speed == pytest.approx(1.0, abs=0.1)
 
 
-def test_where_every_command_fails_the_worst_case_constant_velocity_picks_a_survivor():
-    # A person 1 m ahead and 1 m to the left, crossing to the right at 1.5 m/s: a pursuer that fast
-    # catches every command within the horizon, yet kept on its course it passes in front.
-    planner, _ = _planner()
-    view = {
+def _crossing_view() -> dict[str, torch.Tensor]:
+    """A planner's view (robot frame): the robot at rest, a person 1 m ahead and 1 m to the left
+    crossing to the right at 1.5 m/s, the goal 5 m ahead, no static points."""
+    return {
         "pose": torch.tensor([[[0.0, 0.0, 0.0], [1.0, 1.0, -math.pi / 2]]]),
         "velocity": torch.tensor([[[0.0, 0.0], [1.5, 0.0]]]),
         "goal": torch.tensor([[[5.0, 0.0]]]),
         "half_size": torch.tensor([[0.13, 0.2]]),
         "present": torch.tensor([[True, True]]),
         "v_max": torch.tensor([[1.5]]),
+        "static": torch.zeros(1, 1, 2),
+        "static_present": torch.zeros(1, 1, dtype=torch.bool),
     }
+
+
+def test_where_every_command_fails_the_worst_case_constant_velocity_picks_a_survivor():
+    # A person 1 m ahead and 1 m to the left, crossing to the right at 1.5 m/s: a pursuer that fast
+    # catches every command within the horizon, yet kept on its course it passes in front.
+    planner, _ = _planner()
+    view = _crossing_view()
     cfg = planner.cfg
     twin = planner._with_facing_twins(view)
 
@@ -265,8 +273,7 @@ def test_where_every_command_fails_the_worst_case_constant_velocity_picks_a_surv
     # The planner's forward combines its models the same way (its perception replaced by this view).
     from tensordict import TensorDict
 
-    seen = {**view, "static": torch.zeros(1, 1, 2), "static_present": torch.zeros(1, 1, dtype=torch.bool)}
-    planner.robot_frame_state = lambda *_: seen
+    planner.robot_frame_state = lambda *_: view
     obs = {"lidar": torch.full((1, 1, 3, 360), MAX_RANGE), "goal_polar": torch.tensor([[[5.0, 0.0]]]),
            "velocity": torch.zeros(1, 1, 2)}  # fmt: skip
     td = TensorDict({"navigator": {"observation": obs}}, batch_size=[1])
@@ -339,16 +346,7 @@ def test_safe_nominal_also_overrides_a_guide_that_collides_with_people_keeping_t
 
     env = make_env("chasing", num_envs=1, **{"scenario.n_adversaries": 1})
     straight = make_controller("straight", env.cfg)
-    view = {
-        "pose": torch.tensor([[[0.0, 0.0, 0.0], [1.0, 1.0, -math.pi / 2]]]),
-        "velocity": torch.tensor([[[0.0, 0.0], [1.5, 0.0]]]),
-        "goal": torch.tensor([[[5.0, 0.0]]]),
-        "half_size": torch.tensor([[0.13, 0.2]]),
-        "present": torch.tensor([[True, True]]),
-        "v_max": torch.tensor([[1.5]]),
-        "static": torch.zeros(1, 1, 2),
-        "static_present": torch.zeros(1, 1, dtype=torch.bool),
-    }
+    view = _crossing_view()
     obs = {"lidar": torch.full((1, 1, 3, 360), MAX_RANGE), "goal_polar": torch.tensor([[[5.0, 0.0]]]),
            "velocity": torch.zeros(1, 1, 2)}  # fmt: skip
     td = TensorDict({"navigator": {"observation": obs}}, batch_size=[1])
