@@ -1,0 +1,7 @@
+- kind=robust
+- suite=heldout
+- controllers=[lidar_guard]
+- +controller_options.lidar_guard.guide_override=safe_nominal
+- scenarios=[chasing,blocking,crossing]
+- episodes=100
+- suite.only=[cutoff_1.0,shadow_1.0]
