@@ -72,25 +72,30 @@ def filtered_teachers(
 ) -> dict[str, TensorDictModuleBase]:
     """``teachers`` with each adversarial route's module the guide of its own ``teacher.filter``
     planner (built with ``teacher.filter_options``); the self-play rows' teachers unchanged."""
+    from tensordict.utils import unravel_key
+
     from navrl.baselines import available_controllers, controller_config, make_controller
     from navrl.config.schema import fail
     from navrl.config.train_schema import SCENE_TEACHERS
 
     t, game = train_cfg.teacher, train_cfg.game()
-    if t.filter not in available_controllers() or "guide" not in vars(controller_config(t.filter)):
-        fail("teacher.filter", t.filter, "a planner with a guide option (lidar_planner) or null")
+    need = "a planner with a guide option (lidar_planner) or null"
+    if t.filter not in available_controllers():
+        fail("teacher.filter", t.filter, need)
     options = dict(t.filter_options)
     try:
-        controller_config(t.filter, **options)
+        planner_cfg = controller_config(t.filter, **options)
     except ConfigError as err:
         fail("teacher.filter_options", options, str(err))
+    if not hasattr(planner_cfg, "guide"):
+        fail("teacher.filter", t.filter, need)
     out = dict(teachers)
     for route, guide in teachers.items():
         if route in SCENE_TEACHERS:
             continue
         planner = make_controller(t.filter, game, **options)
-        seen = {tuple(k) if isinstance(k, tuple) else (k,) for k in planner.in_keys}
-        if not {tuple(k) if isinstance(k, tuple) else (k,) for k in guide.in_keys} <= seen:
+        # The planner hands its guide only its own keys (the navigator's observation).
+        if not {unravel_key(k) for k in guide.in_keys} <= {unravel_key(k) for k in planner.in_keys}:
             name = t.names()[route]
             fail("teacher.filter", t.filter, f"null with teacher {name} (it reads more than the observation)")
         planner.bind_guide(guide)
