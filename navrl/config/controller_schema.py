@@ -101,6 +101,10 @@ class LidarPlannerConfig(SamplingPlannerConfig):
     # among robots that all look like chasers, the guide's manners are kept); "safe_nominal": also
     # where the guide's command collides under constant velocity and the planner's pick does not.
     guide_override: str = "any"
+    # Under the safe rules, where every command collides in the worst case: the guide still stands
+    # unless it scores doomed_slack worse than the planner's pick (a collision one prediction step
+    # later costs collision_cost / (2 horizon_steps) less). null: it always stands there.
+    doomed_slack: float | None = None
 
 
 ORACLE_SENSING = ("full", "lidar_range")
@@ -235,6 +239,10 @@ def validate_lidar_planner(cfg: LidarPlannerConfig, prefix: str = "controller") 
         _positive(prefix, name, getattr(cfg, name), zero=True)
     if cfg.guide_override not in GUIDE_OVERRIDES:
         fail(f"{prefix}.guide_override", cfg.guide_override, f"one of {list(GUIDE_OVERRIDES)}")
+    if cfg.doomed_slack is not None:
+        _positive(prefix, "doomed_slack", cfg.doomed_slack, zero=True)
+        if cfg.guide_override == "any":
+            fail(f"{prefix}.doomed_slack", cfg.doomed_slack, "null unless guide_override is safe*")
     for name in ("half_size", "speed_bounds"):
         pair = list(getattr(cfg, name))
         if len(pair) != 2 or not all(is_number(x) for x in pair) or not 0 <= pair[0] <= pair[1]:

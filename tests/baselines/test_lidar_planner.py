@@ -309,6 +309,13 @@ def test_a_safe_override_keeps_the_guide_where_every_command_collides():
         picked[override] = planner(td.clone())["navigator", "action"]
     torch.testing.assert_close(picked["safe"], guide)
     assert not torch.allclose(picked["any"], guide)
+    # With a doomed slack the planner may still choose among the doomed commands: at none it
+    # chooses as "any" does; at a slack past any cost gap the guide stands as under "safe".
+    for slack, expected in ((0.0, picked["any"]), (1e6, guide)):
+        options = {"guide_override": "safe", "guide_slack": 0.0, "doomed_slack": slack}
+        planner = make_controller("lidar_planner", env.cfg, **options)
+        planner.bind_guide(into_person)
+        torch.testing.assert_close(planner(td.clone())["navigator", "action"], expected)
     # One person 2 m ahead, on the way to the goal: turning away escapes even a 1.5 m/s pursuer, so
     # both rules override the guide (straight on, into it) the same way.
     obs["lidar"] = _frames(*[((358, 362, 2.0),)] * 3)[:, None]
@@ -324,6 +331,10 @@ def test_a_safe_override_keeps_the_guide_where_every_command_collides():
 def test_an_unknown_guide_override_is_refused():
     with pytest.raises(ConfigError, match=r"controller\.guide_override"):
         controller_config("lidar_planner", guide_override="sometimes")
+    with pytest.raises(ConfigError, match=r"controller\.doomed_slack"):
+        controller_config("lidar_planner", guide_override="any", doomed_slack=20.0)
+    with pytest.raises(ConfigError, match=r"controller\.doomed_slack"):
+        controller_config("lidar_planner", guide_override="safe", doomed_slack=-1.0)
 
 
 def test_lidar_guard_is_the_planner_guarding_the_shipped_student_with_safe_overrides():
