@@ -29,4 +29,6 @@ guide: null              # a navigator policy whose command is kept unless it sc
 guide_slack: 10.0        # ... than the best candidate (a collision costs collision_cost): a safety filter
 guide_override: any      # any: override whenever it scores guide_slack worse; safe: only by a command no model sees collide
                          # safe_nominal: safe, or where the guide collides under constant velocity and the pick does not
+                         # escape: only where no way out (each candidate after escape_steps of the guide's command) survives every model
+escape_steps: 1          # prediction steps the guide's command is held before a way out (escape rule)
 doomed_slack: null       # safe rules, where every command collides: the guide stands unless doomed_slack worse (null: always)

@@ -125,11 +125,21 @@ class LidarPlanner(TensorDictModuleBase):
         lidar = td[NAV, "observation", "lidar"]  # [B, K, F, R]
         goal_polar, velocity = td[NAV, "observation", "goal_polar"], td[NAV, "observation", "velocity"]
         lead = lidar.shape[:-2]
-        candidates = self.candidates
+        candidates = options = self.candidates
+        n_grid, horizon = self.candidates.shape[0], self.cfg.horizon_steps
         if self.guide is not None:
             proposal = self.guide(td.select(*OBS_KEYS).clone())[NAV, "action"].reshape(-1, 1, 2)
-            grid = candidates.expand(proposal.shape[0], *candidates.shape)
-            candidates = torch.cat((grid, proposal.to(grid.dtype)), 1)  # [B*K, C + 1, 2]
+            grid = options.expand(proposal.shape[0], *options.shape)
+            candidates = options = torch.cat((grid, proposal.to(grid.dtype)), 1)  # [B*K, C + 1, 2]
+            if self.cfg.guide_override == "escape":
+                # ... and the guide's command for escape_steps, then each grid command: its ways out.
+                k, b = self.cfg.escape_steps, grid.shape[0]
+                held = options[:, :, None].expand(b, n_grid + 1, horizon, 2)
+                escapes = torch.cat(
+                    (proposal[:, :, None].expand(b, n_grid, k, 2).to(grid.dtype),
+                     grid[:, :, None].expand(b, n_grid, horizon - k, 2)), 2,
+                )  # fmt: skip
+                candidates = torch.cat((held, escapes), 1)  # [B*K, 2C + 1, H, 2]
         view = self.robot_frame_state(
             lidar.flatten(0, -3), goal_polar.flatten(0, -2), velocity.flatten(0, -2)
         )
@@ -167,10 +177,15 @@ class LidarPlanner(TensorDictModuleBase):
         if self.guide is None:
             best = candidates[worst.argmin(-1)]
         else:
-            pick = worst[:, :-1].argmin(-1)
-            keep = worst[:, -1] <= worst.gather(1, pick[:, None]).squeeze(1) + self.cfg.guide_slack
+            pick = worst[:, :n_grid].argmin(-1)
+            keep = worst[:, n_grid] <= worst.gather(1, pick[:, None]).squeeze(1) + self.cfg.guide_slack
+            collides = torch.stack([scored[m][1] for m in self.cfg.models]).any(0)
+            if self.cfg.guide_override == "escape":
+                # The guide stands while some way out survives every model after its command, or
+                # where no command is predicted collision-free (then the planner knows no better).
+                way_out = ~collides[:, n_grid:].all(-1)
+                keep = way_out | collides.gather(1, pick[:, None]).squeeze(1)
             if self.cfg.guide_override in ("safe", "safe_nominal"):
-                collides = torch.stack([scored[m][1] for m in self.cfg.models]).any(0)
                 unsafe_pick = collides.gather(1, pick[:, None]).squeeze(1)
                 if self.cfg.guide_override == "safe_nominal":
                     # ... or where the guide's command collides even with everyone keeping their
@@ -183,8 +198,8 @@ class LidarPlanner(TensorDictModuleBase):
                     doomed_pick = worst.gather(1, pick[:, None]).squeeze(1)
                     unsafe_pick &= worst[:, -1] <= doomed_pick + self.cfg.doomed_slack
                 keep |= unsafe_pick
-            pick = torch.where(keep, torch.full_like(pick, candidates.shape[1] - 1), pick)
-            best = candidates.gather(1, pick[:, None, None].expand(-1, 1, 2)).squeeze(1)
+            pick = torch.where(keep, torch.full_like(pick, n_grid), pick)
+            best = options.gather(1, pick[:, None, None].expand(-1, 1, 2)).squeeze(1)
         td.set((NAV, "action"), best.reshape(*lead, 2).to(lidar.dtype))
         return td
 

@@ -62,13 +62,14 @@ def rollout_costs(
     tau: Tensor | None = None, wall: Tensor | None = None, static: Tensor | None = None,
     static_present: Tensor | None = None, with_hits: bool = False,
 ) -> Tensor | tuple[Tensor, Tensor]:  # fmt: skip
-    """Cost ``[B, C]`` of holding each candidate command (``[C, 2]``, or ``[B, C, 2]`` per row)
-    for ``cfg.horizon_steps`` steps of ``cfg.prediction_dt`` s, the adversaries (agents 1..,
-    ``v_max [B, M]`` m/s) predicted by one ``model``. pose ``[B, N, 3]``, velocity ``[B, N, 2]``
+    """Cost ``[B, C]`` of holding each candidate command (``[C, 2]``, or ``[B, C, 2]`` per row, or
+    ``[B, C, H, 2]``: one for each of the H = ``cfg.horizon_steps`` steps) for H steps of
+    ``cfg.prediction_dt`` s, the adversaries (agents 1.., ``v_max [B, M]`` m/s) predicted by one
+    ``model``. pose ``[B, N, 3]``, velocity ``[B, N, 2]``
     (v, omega), goal ``[B, 1, 2]``, half and present ``[B, N]``; ``wall [B]``: the robot's |x|,
     |y| bound (m) or None; ``static [B, P, 2]`` points (m) the robot must not touch,
     ``static_present [B, P]``. ``with_hits``: also whether each command collides ``[B, C]`` bool."""
-    b, c = pose.shape[0], candidates.shape[-2]
+    b, c = pose.shape[0], candidates.shape[-3 if candidates.dim() == 4 else -2]
     n = pose.shape[1]
     flat = b * c
     p = pose[:, None].expand(b, c, n, 3).reshape(flat, n, 3)
@@ -78,7 +79,11 @@ def rollout_costs(
     speed_cap = v_max.repeat_interleave(c, 0)  # [flat, M]
     reach = (half[:, :1] + half[:, 1:]).repeat_interleave(c, 0) * 1.42  # square corners, m
     alive = present[:, 1:].repeat_interleave(c, 0)
-    cmd = candidates.repeat(b, 1) if candidates.dim() == 2 else candidates.reshape(flat, 2)  # [flat, 2]
+    if candidates.dim() == 4:
+        schedule = candidates.reshape(flat, cfg.horizon_steps, 2)
+    else:
+        cmd = candidates.repeat(b, 1) if candidates.dim() == 2 else candidates.reshape(flat, 2)  # [flat, 2]
+        schedule = cmd[:, None].expand(flat, cfg.horizon_steps, 2)
     w_max = scripted.env.limits.adversary_omega_max
     start = torch.linalg.vector_norm(p[:, 0, :2] - g[:, 0], dim=-1)
     cost = torch.zeros(flat, device=pose.device)
@@ -92,7 +97,7 @@ def rollout_costs(
         adv = predicted_commands(scripted, model, p, vel, g, t, speed_cap)
         speed = adv[..., 0].clamp_min(0.0).minimum(speed_cap)
         adv = torch.stack((speed, adv[..., 1].clamp(-w_max, w_max)), -1)
-        vel = torch.cat((cmd[:, None], adv), dim=1)
+        vel = torch.cat((schedule[:, step, None], adv), dim=1)
         p = unicycle_step(p, vel, cfg.prediction_dt)
         gap = torch.linalg.vector_norm(p[:, 1:, :2] - p[:, :1, :2], dim=-1) - reach  # [flat, M]
         gap = gap.masked_fill(~alive, torch.inf).amin(-1)

@@ -99,8 +99,12 @@ class LidarPlannerConfig(SamplingPlannerConfig):
     # When the guide is overridden: "any": whenever it scores guide_slack worse; "safe": only by a
     # command that no model predicts to collide (where every command fails the worst case, e.g.
     # among robots that all look like chasers, the guide's manners are kept); "safe_nominal": also
-    # where the guide's command collides under constant velocity and the planner's pick does not.
+    # where the guide's command collides under constant velocity and the planner's pick does not;
+    # "escape": only where, after holding the guide's command for escape_steps prediction steps, no
+    # candidate held for the rest of the horizon avoids every model's collision (the shield's test:
+    # is there still a way out after this command?), and by a command no model predicts to collide.
     guide_override: str = "any"
+    escape_steps: int = 1
     # Under the safe rules, where every command collides in the worst case: the guide still stands
     # unless it scores doomed_slack worse than the planner's pick (a collision one prediction step
     # later costs collision_cost / (2 horizon_steps) less). null: it always stands there.
@@ -111,7 +115,7 @@ ORACLE_SENSING = ("full", "lidar_range")
 # Controllers that plan with the cell's own env and adversaries (``bind(game, adversary)``): they
 # run in evaluation cells only, never as a teacher or as the frozen side of a training run.
 CELL_ONLY_CONTROLLERS = ("clairvoyant",)
-GUIDE_OVERRIDES = ("any", "safe", "safe_nominal")
+GUIDE_OVERRIDES = ("any", "safe", "safe_nominal", "escape")
 CLAIRVOYANT_RISK = ("mean", "worst")
 
 
@@ -239,10 +243,20 @@ def validate_lidar_planner(cfg: LidarPlannerConfig, prefix: str = "controller") 
         _positive(prefix, name, getattr(cfg, name), zero=True)
     if cfg.guide_override not in GUIDE_OVERRIDES:
         fail(f"{prefix}.guide_override", cfg.guide_override, f"one of {list(GUIDE_OVERRIDES)}")
+    if not is_int(cfg.escape_steps) or not 1 <= cfg.escape_steps <= cfg.horizon_steps:
+        fail(
+            f"{prefix}.escape_steps",
+            cfg.escape_steps,
+            f"an integer in [1, horizon_steps = {cfg.horizon_steps}]",
+        )
     if cfg.doomed_slack is not None:
         _positive(prefix, "doomed_slack", cfg.doomed_slack, zero=True)
-        if cfg.guide_override == "any":
-            fail(f"{prefix}.doomed_slack", cfg.doomed_slack, "null unless guide_override is safe*")
+        if cfg.guide_override not in ("safe", "safe_nominal"):
+            fail(
+                f"{prefix}.doomed_slack",
+                cfg.doomed_slack,
+                "null unless guide_override is safe or safe_nominal",
+            )
     for name in ("half_size", "speed_bounds"):
         pair = list(getattr(cfg, name))
         if len(pair) != 2 or not all(is_number(x) for x in pair) or not 0 <= pair[0] <= pair[1]:

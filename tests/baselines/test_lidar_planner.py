@@ -309,6 +309,10 @@ def test_a_safe_override_keeps_the_guide_where_every_command_collides():
         picked[override] = planner(td.clone())["navigator", "action"]
     torch.testing.assert_close(picked["safe"], guide)
     assert not torch.allclose(picked["any"], guide)
+    # Nor is any command predicted collision-free for "escape": the guide stands.
+    planner = make_controller("lidar_planner", env.cfg, guide_override="escape")
+    planner.bind_guide(into_person)
+    torch.testing.assert_close(planner(td.clone())["navigator", "action"], guide)
     # With a doomed slack the planner may still choose among the doomed commands: at none it
     # chooses as "any" does; at a slack past any cost gap the guide stands as under "safe".
     for slack, expected in ((0.0, picked["any"]), (1e6, guide)):
@@ -326,6 +330,17 @@ def test_a_safe_override_keeps_the_guide_where_every_command_collides():
         picked[override] = planner(td.clone())["navigator", "action"]
     assert not torch.allclose(picked["safe"], straight(td.clone())["navigator", "action"])
     torch.testing.assert_close(picked["safe"], picked["any"])
+    # "escape" asks only whether a way out survives the guide's command: one 0.2 s step straight
+    # on leaves room to turn away from the person 2 m ahead, so the guide stands; held for the
+    # whole horizon (escape_steps = horizon_steps) straight on is the only way out tried, and it
+    # collides, so the planner overrides as "safe" does.
+    for steps in (1, 8):
+        options = {"guide_override": "escape", "escape_steps": steps, "horizon_steps": 8}
+        planner = make_controller("lidar_planner", env.cfg, **options)
+        planner.bind_guide(straight)
+        picked[steps] = planner(td.clone())["navigator", "action"]
+    torch.testing.assert_close(picked[1], straight(td.clone())["navigator", "action"])
+    torch.testing.assert_close(picked[8], picked["safe"])
 
 
 def test_an_unknown_guide_override_is_refused():
@@ -335,6 +350,9 @@ def test_an_unknown_guide_override_is_refused():
         controller_config("lidar_planner", guide_override="any", doomed_slack=20.0)
     with pytest.raises(ConfigError, match=r"controller\.doomed_slack"):
         controller_config("lidar_planner", guide_override="safe", doomed_slack=-1.0)
+    for steps in (0, 9):
+        with pytest.raises(ConfigError, match=r"controller\.escape_steps"):
+            controller_config("lidar_planner", guide_override="escape", escape_steps=steps, horizon_steps=8)
 
 
 def test_lidar_guard_is_the_planner_guarding_the_shipped_student_with_safe_overrides():

@@ -72,3 +72,27 @@ def test_oracle_refuses_rows_without_adversaries():
     with pytest.raises(ValueError, match="adversarial"):
         make_controller("oracle", env.cfg)(env.reset())
     assert torch.is_tensor(env.reset()["state", "pose"])
+
+
+def test_rollout_costs_follow_a_command_schedule():
+    # Nobody near, the goal 5 m ahead: 1 m/s for 3 of 8 steps of 0.2 s, then standing, makes
+    # 0.6 m of progress (cost -0.6); a schedule that holds one command costs what holding it does.
+    from navrl.baselines.oracle import rollout_costs
+
+    env = make_env("chasing", num_envs=1, **{"scenario.n_adversaries": 1})
+    cfg = controller_config("oracle", horizon_steps=8, prediction_dt=0.2)
+    pose = torch.tensor([[[0.0, 0.0, 0.0], [9.0, 9.0, 0.0]]])
+    args = (torch.zeros(1, 2, 2), torch.tensor([[[5.0, 0.0]]]), torch.full((1, 2), 0.1))
+    present = torch.tensor([[True, False]])
+    scripted = ScriptedAdversary(env.cfg.env)
+
+    def cost(candidates: torch.Tensor) -> torch.Tensor:
+        return rollout_costs(
+            cfg, candidates, scripted, "pursuit", pose, *args, present, v_max=torch.ones(1, 1)
+        )
+
+    go, stand = torch.tensor([1.0, 0.0]), torch.zeros(2)
+    schedule = torch.stack([go] * 3 + [stand] * 5)[None, None]  # [1, 1, 8, 2]
+    torch.testing.assert_close(cost(schedule), torch.tensor([[-0.6]]))
+    held = torch.stack((go, torch.tensor([0.5, 1.0])))  # [2, 2]
+    torch.testing.assert_close(cost(held[None, :, None].expand(1, 2, 8, 2)), cost(held))
