@@ -19,7 +19,7 @@ from tensordict.nn import TensorDictModuleBase
 from torch import Tensor
 
 from navrl.baselines.lidar_tracks import track_obstacles
-from navrl.baselines.oracle import command_grid, rollout_costs
+from navrl.baselines.oracle import command_grid, rollout_costs, static_gaps
 from navrl.config.controller_schema import LidarPlannerConfig
 from navrl.config.schema import EnvConfig
 from navrl.game.scripted import ScriptedAdversary
@@ -101,6 +101,9 @@ class LidarPlanner(TensorDictModuleBase):
         travel = env.limits.navigator_v_max * cfg.horizon_steps * cfg.prediction_dt
         horizon_reach = travel + env.limits.navigator_half_size * 1.42 + cfg.margin
         static_present &= static.norm(dim=-1) <= horizon_reach
+        # Nearest first, so the points kept are a prefix of each row: plan over the longest one.
+        p_used = int(static_present.sum(-1).max())
+        static, static_present = static[:, :p_used], static_present[:, :p_used]
         return {"pose": pose, "velocity": vel, "goal": goal, "half_size": half, "present": present,
                 "v_max": v_max, "static": static, "static_present": static_present}  # fmt: skip
 
@@ -143,7 +146,10 @@ class LidarPlanner(TensorDictModuleBase):
         view = self.robot_frame_state(
             lidar.flatten(0, -3), goal_polar.flatten(0, -2), velocity.flatten(0, -2)
         )
-        static = view["static"] if bool(view["static_present"].any()) else None
+        static_gap = None
+        if bool(view["static_present"].any()):
+            args = (view["pose"], view["half_size"], view["static"], view["static_present"])
+            static_gap = static_gaps(self.cfg, candidates, *args)  # the same for every model
         # A scan shows where a person is going, not where it faces: the strategies' predictions
         # also try each moving person facing the robot (a twin at the same spot), the worst case
         # of a chaser's turn; constant velocity keeps the seen course.
@@ -161,8 +167,7 @@ class LidarPlanner(TensorDictModuleBase):
                 v["half_size"],
                 v["present"],
                 v_max=v["v_max"],
-                static=static,
-                static_present=view["static_present"],
+                static_gap=static_gap,
                 with_hits=True,
             )
 

@@ -56,11 +56,43 @@ def predicted_commands(
     return scripted.commands(TensorDict(values, [r]), (model,))[:, :, 0]
 
 
+def command_schedule(cfg: SamplingPlannerConfig, candidates: Tensor, rows: int) -> Tensor:
+    """The robot's command at each prediction step ``[rows * C, H, 2]`` of candidates ``[C, 2]``,
+    ``[rows, C, 2]`` (held for the H = ``cfg.horizon_steps`` steps) or ``[rows, C, H, 2]``."""
+    h = cfg.horizon_steps
+    if candidates.dim() == 4:
+        return candidates.reshape(-1, h, 2)
+    cmd = candidates.repeat(rows, 1) if candidates.dim() == 2 else candidates.reshape(-1, 2)
+    return cmd[:, None].expand(cmd.shape[0], h, 2)
+
+
+def static_gaps(
+    cfg: SamplingPlannerConfig, candidates: Tensor, pose: Tensor, half: Tensor, static: Tensor,
+    static_present: Tensor,
+) -> Tensor:  # fmt: skip
+    """Clearance (m) of the robot's square to the nearest present static point at each prediction
+    step ``[B * C, H]`` under each candidate (see :func:`rollout_costs`): the robot's path does not
+    depend on how people are predicted, so one computation serves every model."""
+    b = pose.shape[0]
+    schedule = command_schedule(cfg, candidates, b)
+    c = schedule.shape[0] // b
+    p = pose[:, None, :1].expand(b, c, 1, 3).reshape(b * c, 1, 3)
+    points = static.repeat_interleave(c, 0)  # [flat, P, 2]
+    robot_reach = half[:, 0].repeat_interleave(c, 0)[:, None] * 1.42
+    solid = static_present.repeat_interleave(c, 0)
+    gaps = []
+    for step in range(cfg.horizon_steps):
+        p = unicycle_step(p, schedule[:, step, None], cfg.prediction_dt)
+        to_points = torch.linalg.vector_norm(points - p[:, :1, :2], dim=-1) - robot_reach
+        gaps.append(to_points.masked_fill(~solid, torch.inf).amin(-1))
+    return torch.stack(gaps, -1)
+
+
 def rollout_costs(
     cfg: SamplingPlannerConfig, candidates: Tensor, scripted: ScriptedAdversary, model: str, pose: Tensor,
     velocity: Tensor, goal: Tensor, half: Tensor, present: Tensor, *, v_max: Tensor,
     tau: Tensor | None = None, wall: Tensor | None = None, static: Tensor | None = None,
-    static_present: Tensor | None = None, with_hits: bool = False,
+    static_present: Tensor | None = None, static_gap: Tensor | None = None, with_hits: bool = False,
 ) -> Tensor | tuple[Tensor, Tensor]:  # fmt: skip
     """Cost ``[B, C]`` of holding each candidate command (``[C, 2]``, or ``[B, C, 2]`` per row, or
     ``[B, C, H, 2]``: one for each of the H = ``cfg.horizon_steps`` steps) for H steps of
@@ -68,7 +100,8 @@ def rollout_costs(
     ``model``. pose ``[B, N, 3]``, velocity ``[B, N, 2]``
     (v, omega), goal ``[B, 1, 2]``, half and present ``[B, N]``; ``wall [B]``: the robot's |x|,
     |y| bound (m) or None; ``static [B, P, 2]`` points (m) the robot must not touch,
-    ``static_present [B, P]``. ``with_hits``: also whether each command collides ``[B, C]`` bool."""
+    ``static_present [B, P]``, or their :func:`static_gaps` ``static_gap [B * C, H]`` computed once
+    for several models. ``with_hits``: also whether each command collides ``[B, C]`` bool."""
     b, c = pose.shape[0], candidates.shape[-3 if candidates.dim() == 4 else -2]
     n = pose.shape[1]
     flat = b * c
@@ -79,20 +112,14 @@ def rollout_costs(
     speed_cap = v_max.repeat_interleave(c, 0)  # [flat, M]
     reach = (half[:, :1] + half[:, 1:]).repeat_interleave(c, 0) * 1.42  # square corners, m
     alive = present[:, 1:].repeat_interleave(c, 0)
-    if candidates.dim() == 4:
-        schedule = candidates.reshape(flat, cfg.horizon_steps, 2)
-    else:
-        cmd = candidates.repeat(b, 1) if candidates.dim() == 2 else candidates.reshape(flat, 2)  # [flat, 2]
-        schedule = cmd[:, None].expand(flat, cfg.horizon_steps, 2)
+    schedule = command_schedule(cfg, candidates, b)  # [flat, H, 2]
     w_max = scripted.env.limits.adversary_omega_max
     start = torch.linalg.vector_norm(p[:, 0, :2] - g[:, 0], dim=-1)
     cost = torch.zeros(flat, device=pose.device)
     hit = torch.zeros(flat, dtype=torch.bool, device=pose.device)
     bound = wall.repeat_interleave(c, 0) if wall is not None else None
-    if static is not None:
-        points = static.repeat_interleave(c, 0)  # [flat, P, 2]
-        robot_reach = half[:, 0].repeat_interleave(c, 0)[:, None] * 1.42
-        solid = static_present.repeat_interleave(c, 0)
+    if static is not None and static_gap is None:
+        static_gap = static_gaps(cfg, candidates, pose, half, static, static_present)
     for step in range(cfg.horizon_steps):
         adv = predicted_commands(scripted, model, p, vel, g, t, speed_cap)
         speed = adv[..., 0].clamp_min(0.0).minimum(speed_cap)
@@ -101,9 +128,8 @@ def rollout_costs(
         p = unicycle_step(p, vel, cfg.prediction_dt)
         gap = torch.linalg.vector_norm(p[:, 1:, :2] - p[:, :1, :2], dim=-1) - reach  # [flat, M]
         gap = gap.masked_fill(~alive, torch.inf).amin(-1)
-        if static is not None:
-            to_points = torch.linalg.vector_norm(points - p[:, :1, :2], dim=-1) - robot_reach
-            gap = gap.minimum(to_points.masked_fill(~solid, torch.inf).amin(-1))
+        if static_gap is not None:
+            gap = gap.minimum(static_gap[:, step])
         out = (p[:, 0, :2].abs() > bound[:, None]).any(-1) if bound is not None else torch.zeros_like(hit)
         now = ((gap < 0) | out) & ~hit
         # An earlier collision costs more: it leaves less room to react.

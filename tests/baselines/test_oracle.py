@@ -96,3 +96,17 @@ def test_rollout_costs_follow_a_command_schedule():
     torch.testing.assert_close(cost(schedule), torch.tensor([[-0.6]]))
     held = torch.stack((go, torch.tensor([0.5, 1.0])))  # [2, 2]
     torch.testing.assert_close(cost(held[None, :, None].expand(1, 2, 8, 2)), cost(held))
+
+
+def test_static_gaps_follow_the_robot_along_its_path():
+    # A wall point 1 m ahead; driving at 1 m/s for 0.2 s steps closes the gap by 0.2 m a step
+    # (less the robot square's corner reach, half size x 1.42); turning in place keeps it.
+    from navrl.baselines.oracle import static_gaps
+
+    cfg = controller_config("oracle", horizon_steps=3, prediction_dt=0.2)
+    pose, half = torch.zeros(1, 2, 3), torch.full((1, 2), 0.1)
+    static, present = torch.tensor([[[1.0, 0.0], [0.0, 5.0]]]), torch.tensor([[True, False]])
+    gaps = static_gaps(cfg, torch.tensor([[1.0, 0.0], [0.0, 1.0]]), pose, half, static, present)
+    reach = 0.1 * 1.42
+    expected = torch.tensor([[0.8, 0.6, 0.4], [1.0, 1.0, 1.0]]) - reach
+    torch.testing.assert_close(gaps, expected)
