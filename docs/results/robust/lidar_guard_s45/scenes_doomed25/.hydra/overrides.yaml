@@ -1,0 +1,5 @@
+- controllers=[lidar_guard]
+- scenarios=[swap6,circle]
+- episodes=50
+- start_jitter=0.1
+- +controller_options.lidar_guard.doomed_slack=25

@@ -1,0 +1,6 @@
+- controllers=[lidar_guard]
+- scenarios=[swap6,circle]
+- episodes=50
+- start_jitter=0.1
+- +controller_options.lidar_guard.guide_override=escape
+- +controller_options.lidar_guard.escape_steps=1

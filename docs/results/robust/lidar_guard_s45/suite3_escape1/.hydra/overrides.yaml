@@ -1,0 +1,7 @@
+- kind=robust
+- controllers=[lidar_guard]
+- scenarios=[chasing,blocking,crossing]
+- episodes=50
+- suite.only=[authors_test,pursuit_1.0,lead_1.0]
+- +controller_options.lidar_guard.guide_override=escape
+- +controller_options.lidar_guard.escape_steps=1
