@@ -1,0 +1,5 @@
+- kind=robust
+- suite=heldout
+- controllers=[lidar_guard]
+- scenarios=[chasing,blocking,crossing]
+- episodes=200
