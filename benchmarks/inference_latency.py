@@ -2,7 +2,8 @@
 
 Times :meth:`navrl.deploy.ScanController.step` (clean and resample the scan, push the frame stack,
 goal to polar, the policy, speed scaling and clamps) on 1 CPU thread with the navigator policy run
-by PyTorch eager, TorchScript and onnxruntime, and the policy call alone. Uses a shipped policy if
+by PyTorch eager, TorchScript and onnxruntime, and the policy call alone; then onnxruntime's step
+with the LIDAR guard (``deploy.guard=lidar_guard``). Uses a shipped policy if
 ``--policy`` names one, else a randomly initialised Fig. 2 navigator (latency does not depend on the
 weights). Target: <= 1 ms per step (the robot's budget is 20 ms at 50 Hz on a Raspberry Pi 3).
 
@@ -87,6 +88,7 @@ def main() -> None:
     parser.add_argument("--warmup", type=int, default=100)
     parser.add_argument("--beams", type=int, default=360, help="raw scan beams (LDS-01: 360)")
     parser.add_argument("--policy", default=None, help="shipped policy name or policy.pt (default: random)")
+    parser.add_argument("--guard-steps", type=int, default=300, help="steps timed with deploy.guard")
     parser.add_argument("--no-save", action="store_true")
     args = parser.parse_args()
     torch.set_num_threads(1)
@@ -115,6 +117,11 @@ def main() -> None:
             results[name] = time_backend(ctl, scans, args.beams, args.warmup) | {
                 "max_abs_diff_vs_eager": diff
             }
+        # The same step with the LIDAR guard filtering the policy (deploy.guard): its planner is
+        # the cost, so fewer steps suffice; the scans' random ranges hold many segments (a crowd).
+        guarded = ScanController(runners["onnxruntime"], meta, DeployConfig(guard="lidar_guard"))
+        few = scans[: args.guard_steps + args.warmup]
+        results["onnxruntime+lidar_guard"] = time_backend(guarded, few, args.beams, args.warmup)
     print(f"one control step (scan {args.beams} beams -> 360, policy, clamps), 1 thread, {args.steps} steps")
     print(f"{'backend':<15} {'median ms':>10} {'p90 ms':>8} {'p99 ms':>8} | {'policy median ms':>16}")
     for name, r in results.items():

@@ -13,6 +13,8 @@ control_rate_hz: 50.0
 scan_timeout_s: 0.5  # LDS-01 scans at 5 Hz; no scan for 0.5 s -> stop
 odom_timeout_s: 0.5
 threads: 1
+guard: null          # lidar_guard: the LIDAR planner overrides commands it predicts to collide (~7-13 ms a step)
+guard_options: {}    # its controller keys, e.g. {guide_override: escape}
 scan_topic: /scan
 odom_topic: /odom
 goal_topic: /goal_pose

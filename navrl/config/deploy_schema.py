@@ -9,13 +9,16 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from omegaconf import OmegaConf
 
 from navrl.config.schema import fail, is_int, is_number
+
+# The planner presets a deployed policy may be guarded by (navrl/deploy/guard.py).
+DEPLOY_GUARDS = ("lidar_guard", "lidar_planner")
 
 
 @dataclass
@@ -44,6 +47,12 @@ class DeployConfig:
     scan_timeout_s: float = 0.5
     odom_timeout_s: float = 0.5
     threads: int = 1  # intra-op threads of the policy runtime
+    # A LIDAR guard on the policy's command (navrl/deploy/guard.py): null, or a planner preset with
+    # the policy as its guide: lidar_guard (overridden only by commands predicted collision-free;
+    # ~7-13 ms a command on one x86 core, docs/results.md "Session 45") or lidar_planner; its
+    # options (a dict of controller keys, e.g. {guide_override: escape}) in guard_options.
+    guard: str | None = None
+    guard_options: dict[str, Any] = field(default_factory=dict)
     scan_topic: str = "/scan"
     odom_topic: str = "/odom"
     goal_topic: str = "/goal_pose"
@@ -75,6 +84,10 @@ def validate_deploy(cfg: DeployConfig, prefix: str = "deploy") -> DeployConfig:
     _positive(f"{prefix}.odom_timeout_s", cfg.odom_timeout_s, 60.0)
     if not is_int(cfg.threads) or cfg.threads < 1:
         fail(f"{prefix}.threads", cfg.threads, "an integer >= 1")
+    if cfg.guard is not None and cfg.guard not in DEPLOY_GUARDS:
+        fail(f"{prefix}.guard", cfg.guard, f"null or one of {list(DEPLOY_GUARDS)}")
+    if cfg.guard is None and cfg.guard_options:
+        fail(f"{prefix}.guard_options", dict(cfg.guard_options), "empty without a guard")
     if not str(cfg.policy).endswith((".onnx", ".pt")):
         fail(f"{prefix}.policy", cfg.policy, "an exported .onnx or .ts.pt file (navrl-export)")
     for name in ("scan_topic", "odom_topic", "goal_topic", "cmd_topic"):

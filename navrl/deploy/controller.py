@@ -66,6 +66,11 @@ class ScanController:
         self.policy_high = torch.tensor(meta.action_high, dtype=torch.float32)
         self.robot_limit = torch.tensor([c.v_max, c.omega_max], dtype=torch.float32)
         self._resampler: ScanResampler | None = None
+        self.guard = None
+        if self.cfg.guard is not None:
+            from navrl.deploy.guard import ScanGuard  # the planner's imports only where it is used
+
+            self.guard = ScanGuard(meta, self.cfg.guard, dict(self.cfg.guard_options))
         self.reset()
 
     @classmethod
@@ -136,15 +141,20 @@ class ScanController:
         return float(command[0]), float(command[1])
 
     def command(self, odom: Odometry2D, goal: tuple[float, float] | None) -> tuple[float, float]:
-        """(v m/s, omega rad/s) for the robot: zero without a scan or goal, within goal_tolerance,
-        or when the odometry or the goal holds NaN or inf."""
+        """(v m/s, omega rad/s) for the robot (the policy's command, through ``guard`` if set): zero
+        without a scan or goal, within goal_tolerance, or when the odometry or the goal holds NaN
+        or inf."""
         if self.frames is None or goal is None:
             return 0.0, 0.0
         if not all(math.isfinite(float(x)) for x in (*odom, *goal)):
             return 0.0, 0.0
         if goal_polar(odom.x, odom.y, odom.yaw, *goal)[0] <= self.cfg.goal_tolerance:
             return 0.0, 0.0
-        return self.to_robot(self.policy(*self.observation(odom, goal)))
+        inputs = self.observation(odom, goal)
+        action = self.policy(*inputs)
+        if self.guard is not None:
+            action = self.guard(*inputs, action)
+        return self.to_robot(action)
 
     def step(
         self,
