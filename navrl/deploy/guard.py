@@ -51,7 +51,7 @@ class ScanGuard:
         except ConfigError as err:
             raise ConfigError(f"deploy.guard_options: {err}") from err
         if not isinstance(planner, LidarPlanner):
-            raise ConfigError(f"deploy.guard: {name!r} is not a LIDAR planner preset (lidar_guard, lidar_planner)")
+            raise ConfigError(f"deploy.guard: {name!r} is not a LIDAR planner preset (lidar_guard, ...)")
         self.planner = planner
         self._proposal = torch.zeros(1, 1, 2)
         # The guide writes the command the policy proposed for this very observation.
