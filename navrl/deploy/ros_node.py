@@ -19,6 +19,7 @@ import sys
 from typing import Any
 
 from navrl.config.deploy_schema import DeployConfig, load_deploy
+from navrl.config.schema import ConfigError
 from navrl.deploy.controller import Odometry2D, ScanController
 from navrl.deploy.preprocess import yaw_from_quaternion
 
@@ -127,8 +128,12 @@ def main(argv: list[str] | None = None) -> None:
     full = sys.argv if argv is None else [sys.argv[0], *argv]
     rclpy.init(args=full)
     config, overrides = parse_args(remove_ros_args(full)[1:])
-    cfg = load_deploy(config, overrides)
-    bridge = CommandBridge(ScanController.from_config(cfg))
+    try:
+        cfg = load_deploy(config, overrides)
+        bridge = CommandBridge(ScanController.from_config(cfg))
+    except ConfigError as err:  # one line naming the key, as the other CLIs print it
+        rclpy.shutdown()
+        sys.exit(f"navrl ROS node: {err}")
     node = rclpy.create_node("navrl_navigator")
     log = node.get_logger()
     clock = node.get_clock()
