@@ -15,6 +15,7 @@ odom_timeout_s: 0.5
 threads: 1
 guard: null          # lidar_guard: the LIDAR planner overrides commands it predicts to collide (~7-13 ms a step)
 guard_options: {}    # its controller keys, e.g. {guide_override: escape}
+guard_each_command: false  # false: the guard plans once per scan (LDS-01: 5 Hz), an override held until the next
 scan_topic: /scan
 odom_topic: /odom
 goal_topic: /goal_pose

@@ -53,6 +53,9 @@ class DeployConfig:
     # options (a dict of controller keys, e.g. {guide_override: escape}) in guard_options.
     guard: str | None = None
     guard_options: dict[str, Any] = field(default_factory=dict)
+    # false: the guard plans once per scan (the only input it reads that changes between scans is
+    # the odometry), its override held until the next one; true: at every command (50 Hz).
+    guard_each_command: bool = False
     scan_topic: str = "/scan"
     odom_topic: str = "/odom"
     goal_topic: str = "/goal_pose"

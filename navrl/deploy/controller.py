@@ -83,6 +83,8 @@ class ScanController:
         """Forgets the frame stack (the next scan fills every frame, as the env does at reset)."""
         self.frames: torch.Tensor | None = None  # [F, R] m, oldest first
         self._last_push = -float("inf")
+        self._guard_due = True  # the guard plans on the next command (a new scan came)
+        self._override: torch.Tensor | None = None  # the guard's command until the next scan
 
     def preprocess_scan(self, ranges: ArrayLike, angle_min: float, angle_increment: float) -> torch.Tensor:
         """Raw LaserScan ranges [M] -> one frame [R] m in navrl's LIDAR layout (see preprocess.py)."""
@@ -113,6 +115,7 @@ class ScanController:
         if not math.isfinite(stamp):
             raise ValueError(f"scan stamp must be finite, got {stamp}")
         frame = self.preprocess_scan(ranges, angle_min, angle_increment)
+        self._guard_due = True
         if self.frames is None or stamp < self._last_push:
             self.frames = frame.expand(self.meta.n_frames, -1).clone()
             self._last_push = stamp
@@ -153,7 +156,14 @@ class ScanController:
         inputs = self.observation(odom, goal)
         action = self.policy(*inputs)
         if self.guard is not None:
-            action = self.guard(*inputs, action)
+            if self.cfg.guard_each_command or self._guard_due:
+                guarded = self.guard(*inputs, action)
+                # Between scans the planner sees nothing new: an override holds until the next
+                # scan, and where it kept the policy's command the policy keeps steering.
+                self._override = None if torch.equal(guarded, action.to(guarded.dtype)) else guarded
+                self._guard_due = False
+            if self._override is not None:
+                action = self._override
         return self.to_robot(action)
 
     def step(

@@ -62,3 +62,24 @@ def test_the_guard_and_its_options_are_validated():
         ScanGuard(META, "lidar_guard", {"guide": "navrl_discrete"})
     escape = ScanGuard(META, "lidar_guard", {"guide_override": "escape", "escape_steps": 2})
     assert (escape.planner.cfg.guide_override, escape.planner.cfg.escape_steps) == ("escape", 2)
+
+
+def test_the_guard_plans_once_per_scan_unless_asked_at_every_command(monkeypatch):
+    from navrl.baselines.lidar_planner import LidarPlanner
+
+    calls = []
+    plan = LidarPlanner.forward
+    monkeypatch.setattr(LidarPlanner, "forward", lambda self, td: calls.append(1) or plan(self, td))
+    odom, goal = Odometry2D(0.0, 0.0, 0.0), (5.0, 0.0)
+    for each, planned in ((False, 1), (True, 3)):
+        ctl = ScanController(
+            TorchRunner(Constant(1.0, 0.0)), META, DeployConfig(guard="lidar_guard", guard_each_command=each)
+        )
+        calls.clear()
+        first = _drive(ctl, [_scan(2.0)] * 3)
+        # Two more commands before the next scan: the override holds, planned again only if asked.
+        assert [ctl.command(odom, goal) for _ in range(2)] == [first, first]
+        assert len(calls) == planned
+    # A new scan with nobody near: planned again, and the policy's command is back.
+    ctl.observe_scan(_scan(), 0.0, STEP, stamp=10.0)
+    assert ctl.command(odom, goal) == pytest.approx((0.26, 0.0))
