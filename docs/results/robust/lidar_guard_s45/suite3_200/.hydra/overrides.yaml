@@ -1,0 +1,5 @@
+- kind=robust
+- controllers=[lidar_guard]
+- scenarios=[chasing,blocking,crossing]
+- episodes=200
+- suite.only=[authors_test,pursuit_1.0,lead_1.0]
