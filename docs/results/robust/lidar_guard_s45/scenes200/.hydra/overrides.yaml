@@ -1,0 +1,4 @@
+- controllers=[lidar_guard]
+- scenarios=[swap6,circle]
+- episodes=200
+- start_jitter=0.1
