@@ -196,12 +196,12 @@ class LidarPlanner(TensorDictModuleBase):
                     # ... or where the guide's command collides even with everyone keeping their
                     # velocity, and the pick does not.
                     nominal_hit = scored["constant_velocity"][1]
-                    rescue = nominal_hit[:, -1] & ~nominal_hit.gather(1, pick[:, None]).squeeze(1)
+                    rescue = nominal_hit[:, n_grid] & ~nominal_hit.gather(1, pick[:, None]).squeeze(1)
                     unsafe_pick &= ~rescue
                 if self.cfg.doomed_slack is not None:
                     # ... unless the pick's collision comes enough later: time to react.
                     doomed_pick = worst.gather(1, pick[:, None]).squeeze(1)
-                    unsafe_pick &= worst[:, -1] <= doomed_pick + self.cfg.doomed_slack
+                    unsafe_pick &= worst[:, n_grid] <= doomed_pick + self.cfg.doomed_slack
                 keep |= unsafe_pick
             pick = torch.where(keep, torch.full_like(pick, n_grid), pick)
             best = options.gather(1, pick[:, None, None].expand(-1, 1, 2)).squeeze(1)
