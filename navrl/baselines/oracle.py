@@ -91,17 +91,17 @@ def static_gaps(
 def rollout_costs(
     cfg: SamplingPlannerConfig, candidates: Tensor, scripted: ScriptedAdversary, model: str, pose: Tensor,
     velocity: Tensor, goal: Tensor, half: Tensor, present: Tensor, *, v_max: Tensor,
-    tau: Tensor | None = None, wall: Tensor | None = None, static: Tensor | None = None,
-    static_present: Tensor | None = None, static_gap: Tensor | None = None, with_hits: bool = False,
+    tau: Tensor | None = None, wall: Tensor | None = None, static_gap: Tensor | None = None,
+    with_hits: bool = False,
 ) -> Tensor | tuple[Tensor, Tensor]:  # fmt: skip
     """Cost ``[B, C]`` of holding each candidate command (``[C, 2]``, or ``[B, C, 2]`` per row, or
     ``[B, C, H, 2]``: one for each of the H = ``cfg.horizon_steps`` steps) for H steps of
     ``cfg.prediction_dt`` s, the adversaries (agents 1.., ``v_max [B, M]`` m/s) predicted by one
     ``model``. pose ``[B, N, 3]``, velocity ``[B, N, 2]``
     (v, omega), goal ``[B, 1, 2]``, half and present ``[B, N]``; ``wall [B]``: the robot's |x|,
-    |y| bound (m) or None; ``static [B, P, 2]`` points (m) the robot must not touch,
-    ``static_present [B, P]``, or their :func:`static_gaps` ``static_gap [B * C, H]`` computed once
-    for several models. ``with_hits``: also whether each command collides ``[B, C]`` bool."""
+    |y| bound (m) or None; ``static_gap [B * C, H]``: the robot's clearance (m) to static points it
+    must not touch (:func:`static_gaps`, computed once for every model). ``with_hits``: also
+    whether each command collides ``[B, C]`` bool."""
     b, c = pose.shape[0], candidates.shape[-3 if candidates.dim() == 4 else -2]
     n = pose.shape[1]
     flat = b * c
@@ -118,8 +118,6 @@ def rollout_costs(
     cost = torch.zeros(flat, device=pose.device)
     hit = torch.zeros(flat, dtype=torch.bool, device=pose.device)
     bound = wall.repeat_interleave(c, 0) if wall is not None else None
-    if static is not None and static_gap is None:
-        static_gap = static_gaps(cfg, candidates, pose, half, static, static_present)
     for step in range(cfg.horizon_steps):
         adv = predicted_commands(scripted, model, p, vel, g, t, speed_cap)
         speed = adv[..., 0].clamp_min(0.0).minimum(speed_cap)
